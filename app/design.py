@@ -1,0 +1,311 @@
+"""The one design object: every parameter of the exoskeleton, named with the paper's symbols.
+
+Units are those of the design file (and of the paper's tables): lengths in mm, masses in kg,
+stiffness in N/mm, angles in degrees. The math modules convert to SI once, through the
+``*_si`` helpers below, so that ``evaluate`` works in metres, kilograms and newtons.
+
+Defaults are the paper's: Table 1 (geometry and masses), Table 2 (initial angles and permitted
+increments) and the spring installation of Sect. 4.3 (b1 = 0.5 l1, b4 = a4, b5 = a5,
+c = 30 mm, d01 = 20 mm, d04 = 50 mm, d05 = 35 mm).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+G = 9.81  # m/s^2, as in the paper
+
+JOINTS = ("R0", "R1", "R2", "R3", "R4", "R5")
+SPRING_JOINTS = ("R1", "R4", "R5")
+
+_PAPER_L1 = 121.0
+_PAPER_L4 = 307.0
+_PAPER_L5 = 225.0
+_PAPER_A4_FRAC = 0.44
+_PAPER_A5_FRAC = 0.425
+
+
+class DesignError(ValueError):
+    """A design value is missing, malformed or outside its valid range.
+
+    ``key`` names the offending field, ``value`` is what was received.
+    """
+
+    def __init__(self, key: str, value: Any, expected: str):
+        self.key = key
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{key} = {value!r} is invalid: expected {expected}")
+
+
+# Field metadata: unit and a short plain-words description, used by the CLI, UI and errors.
+_LENGTHS = ("l1", "r1", "r2", "r3", "l4", "l5")
+_SPRING_LENGTHS = ("b1", "c1", "b4", "c4", "b5", "c5")
+_FREE_LENGTHS = ("d01", "d04", "d05")
+_STIFFNESS = ("k1", "k4", "k5")
+_ANGLE_LISTS = ("theta0_deg", "dtheta_min_deg", "dtheta_max_deg")
+
+UNITS: dict[str, str] = {
+    **{k: "mm" for k in _LENGTHS + _SPRING_LENGTHS + _FREE_LENGTHS},
+    "m1": "kg",
+    "m2": "kg",
+    "a4_frac": "-",
+    "a5_frac": "-",
+    **{k: "N/mm" for k in _STIFFNESS},
+    **{k: "deg" for k in _ANGLE_LISTS},
+}
+
+DESCRIPTIONS: dict[str, str] = {
+    "l1": "link 1 length (shoulder girdle)",
+    "r1": "link 2 dimension",
+    "r2": "link 3 offset from the arm",
+    "r3": "link 2-3 dimension",
+    "l4": "upper arm length",
+    "l5": "forearm length",
+    "m1": "upper arm mass",
+    "m2": "forearm + hand mass",
+    "a4_frac": "upper arm centre of mass, fraction of l4 from the shoulder",
+    "a5_frac": "forearm centre of mass, fraction of l5 from the elbow",
+    "b1": "R1 spring: attachment distance along link 1",
+    "c1": "R1 spring: anchor distance above the joint",
+    "d01": "R1 spring: free length",
+    "b4": "R4 spring: attachment distance along the upper arm link",
+    "c4": "R4 spring: anchor distance above the joint",
+    "d04": "R4 spring: free length",
+    "b5": "R5 spring: attachment distance along the forearm link",
+    "c5": "R5 spring: anchor distance above the joint",
+    "d05": "R5 spring: free length",
+    "k1": "R1 spring stiffness override (null: synthesised, Eq. 42)",
+    "k4": "R4 spring stiffness override (null: synthesised, Eq. 43)",
+    "k5": "R5 spring stiffness override (null: synthesised, Eq. 44)",
+    "theta0_deg": "initial joint angles R0..R5 (Table 2)",
+    "dtheta_min_deg": "most negative permitted increments R0..R5 (Table 2)",
+    "dtheta_max_deg": "most positive permitted increments R0..R5 (Table 2)",
+}
+
+
+@dataclass(frozen=True)
+class Design:
+    """Every parameter of one exoskeleton design (immutable; use :meth:`replace` to vary it).
+
+    Lengths in mm, masses in kg, stiffness in N/mm, angles in degrees: the file's units.
+    """
+
+    l1: float = _PAPER_L1
+    r1: float = 125.0
+    r2: float = 75.0
+    r3: float = 95.0
+    l4: float = _PAPER_L4
+    l5: float = _PAPER_L5
+    m1: float = 2.1
+    m2: float = 1.2
+    a4_frac: float = _PAPER_A4_FRAC
+    a5_frac: float = _PAPER_A5_FRAC
+    b1: float = 0.5 * _PAPER_L1
+    c1: float = 30.0
+    d01: float = 20.0
+    b4: float = _PAPER_A4_FRAC * _PAPER_L4
+    c4: float = 30.0
+    d04: float = 50.0
+    b5: float = _PAPER_A5_FRAC * _PAPER_L5
+    c5: float = 30.0
+    d05: float = 35.0
+    k1: float | None = None
+    k4: float | None = None
+    k5: float | None = None
+    theta0_deg: tuple[float, ...] = (0.0, -38.0, 0.0, 0.0, 106.0, 90.0)
+    dtheta_min_deg: tuple[float, ...] = (-15.0, -40.0, -60.0, -70.0, -75.0, -140.0)
+    dtheta_max_deg: tuple[float, ...] = (20.0, 10.0, 60.0, 80.0, 75.0, 0.0)
+
+    def __post_init__(self) -> None:
+        for key in _ANGLE_LISTS:
+            value = getattr(self, key)
+            if isinstance(value, list):
+                object.__setattr__(self, key, tuple(value))
+        _validate(self)
+
+    # ---- construction -------------------------------------------------------------------
+    @classmethod
+    def paper(cls) -> Design:
+        """The paper's design: Tables 1-2 and the spring parameters of Sect. 4.3."""
+        return cls()
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Design:
+        """Build a design from flat file keys; missing keys take the paper's values."""
+        if not isinstance(data, dict):
+            raise DesignError("<design>", type(data).__name__, "a JSON object of design keys")
+        known = set(field_names())
+        for key in data:
+            if key not in known:
+                raise DesignError(key, data[key], f"a known key, one of {sorted(known)}")
+        clean: dict[str, Any] = {}
+        for key, value in data.items():
+            clean[key] = _coerce(key, value)
+        return cls(**clean)
+
+    @classmethod
+    def from_json(cls, text: str) -> Design:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise DesignError(
+                "<file>", text[:40], f"valid JSON ({exc.msg} at line {exc.lineno})"
+            ) from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Design:
+        """Read a design JSON file (mm, kg, N/mm, degrees)."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise DesignError("<file>", str(p), f"a readable design file ({exc.strerror})") from None
+        return cls.from_json(text)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for name in field_names():
+            value = getattr(self, name)
+            out[name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2) + "\n"
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(self.to_json(), encoding="utf-8")
+
+    def replace(self, **changes: Any) -> Design:
+        """A copy with some fields changed (validated like a file)."""
+        for key in changes:
+            if key not in field_names():
+                raise DesignError(key, changes[key], f"a known key, one of {field_names()}")
+        clean = {k: _coerce(k, v) for k, v in changes.items()}
+        return dataclasses.replace(self, **clean)
+
+    # ---- derived quantities (file units) -----------------------------------------------------
+    @property
+    def a4(self) -> float:
+        """Upper-arm centre of mass distance from S, mm."""
+        return self.a4_frac * self.l4
+
+    @property
+    def a5(self) -> float:
+        """Forearm centre of mass distance from the elbow, mm."""
+        return self.a5_frac * self.l5
+
+    def spring(self, joint: str) -> tuple[float, float, float, float | None]:
+        """(b, c, d0, k override) of the spring at ``joint`` ('R1', 'R4' or 'R5'), mm and N/mm."""
+        n = {"R1": "1", "R4": "4", "R5": "5"}[joint]
+        return (
+            getattr(self, "b" + n),
+            getattr(self, "c" + n),
+            getattr(self, "d0" + n),
+            getattr(self, "k" + n),
+        )
+
+
+def field_names() -> list[str]:
+    return [f.name for f in dataclasses.fields(Design)]
+
+
+# ---- validation -------------------------------------------------------------------------------
+def _coerce(key: str, value: Any) -> Any:
+    if key in _ANGLE_LISTS:
+        if not isinstance(value, list | tuple) or len(value) != 6:
+            raise DesignError(key, value, "a list of 6 numbers (degrees, R0..R5)")
+        return tuple(_number(f"{key}[{i}]", v) for i, v in enumerate(value))
+    if key in _STIFFNESS and value is None:
+        return None
+    return _number(key, value)
+
+
+def _number(key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise DesignError(key, value, f"a number ({UNITS.get(key.split('[')[0], '')})")
+    return float(value)
+
+
+def _validate(d: Design) -> None:
+    def finite(key: str, value: float) -> None:
+        if not math.isfinite(value):
+            raise DesignError(key, value, "a finite number")
+
+    for key in _LENGTHS + _SPRING_LENGTHS + ("m1", "m2"):
+        value = getattr(d, key)
+        _number(key, value)
+        finite(key, value)
+        if value <= 0:
+            raise DesignError(key, value, f"a positive number ({UNITS[key]}), > 0")
+    for key in ("a4_frac", "a5_frac"):
+        value = _number(key, getattr(d, key))
+        finite(key, value)
+        if not 0 < value < 1:
+            raise DesignError(key, value, "a fraction strictly between 0 and 1")
+    for joint in SPRING_JOINTS:
+        n = joint[1]
+        b, c, d0, k = d.spring(joint)
+        key = "d0" + n
+        _number(key, d0)
+        finite(key, d0)
+        limit = math.hypot(b, c)
+        if not 0 <= d0 < limit:
+            raise DesignError(
+                key,
+                d0,
+                f"0 <= d0{n} < sqrt(b{n}^2 + c{n}^2) = {limit:.3f} mm "
+                "(otherwise no positive stiffness balances the joint, Eq. 8)",
+            )
+        if k is not None:
+            _number("k" + n, k)
+            finite("k" + n, k)
+            if k <= 0:
+                raise DesignError("k" + n, k, "a positive stiffness in N/mm, or null to synthesise")
+    for key in _ANGLE_LISTS:
+        values = getattr(d, key)
+        if not isinstance(values, tuple) or len(values) != 6:
+            raise DesignError(key, values, "a list of 6 numbers (degrees, R0..R5)")
+        for i, v in enumerate(values):
+            _number(f"{key}[{i}]", v)
+            finite(f"{key}[{i}]", v)
+    for i, (lo, hi) in enumerate(zip(d.dtheta_min_deg, d.dtheta_max_deg, strict=True)):
+        if lo > 0:
+            raise DesignError(
+                f"dtheta_min_deg[{i}]", lo, f"<= 0 deg so that the initial pose of R{i} is permitted"
+            )
+        if hi < 0:
+            raise DesignError(
+                f"dtheta_max_deg[{i}]", hi, f">= 0 deg so that the initial pose of R{i} is permitted"
+            )
+        if lo > hi:
+            raise DesignError(f"dtheta_min_deg[{i}]", lo, f"<= dtheta_max_deg[{i}] = {hi}")
+    _check_springs_never_collapse(d)
+
+
+def _check_springs_never_collapse(d: Design) -> None:
+    """A spring whose two ends can meet (b = c at the joint angle where they align) has no
+    defined torque there; refuse such designs instead of producing NaN later."""
+    # R1: d^2 = b^2 + c^2 + 2bc sin th1, zero only where b == c and sin th1 = -1.
+    # R4, R5: d^2 = b^2 + c^2 - 2bc cos th, zero only where b == c and cos th = 1.
+    checks = (("1", 1, lambda t: -math.sin(t)), ("4", 4, math.cos), ("5", 5, math.cos))
+    for n, i, align in checks:
+        b, c = getattr(d, "b" + n), getattr(d, "c" + n)
+        lo = math.radians(d.theta0_deg[i] + d.dtheta_min_deg[i])
+        hi = math.radians(d.theta0_deg[i] + d.dtheta_max_deg[i])
+        steps = 720
+        worst = max(align(lo + (hi - lo) * s / steps) for s in range(steps + 1))
+        d_min_sq = b * b + c * c - 2 * b * c * worst
+        if d_min_sq <= (1e-6 * max(b, c)) ** 2:
+            raise DesignError(
+                "b" + n,
+                b,
+                f"a value different from c{n} = {c} mm: with b{n} = c{n} the R{i} spring "
+                "shrinks to zero length within the permitted range",
+            )

@@ -1,0 +1,126 @@
+"""The three balancing springs at R1, R4 and R5 (Sects. 3, 4.2), SI units.
+
+Geometry (see the project's model notes): each spring's fixed end sits at distance c from its
+joint axis along the "up" axis of the frame it is mounted on (z of the base frame for R1, z of
+the link-3 frame for R4, and for R5, whose auxiliary link keeps the link-3 orientation); its
+moving end sits at distance b along the driven link. Hence
+
+    d1^2 = b1^2 + c1^2 + 2 b1 c1 sin th1
+    d4^2 = b4^2 + c4^2 - 2 b4 c4 cos th4
+    d5^2 = b5^2 + c5^2 - 2 b5 c5 cos th5
+
+With the spring energy U = sum k/2 (d - d0)^2, the *spring torque* is the torque the spring
+applies about its joint, -dU/dth, in the holding-torque sign convention; the *balanced* torque
+(what the motor still supplies) is holding - spring = d(V + U)/dth. Eq. 45 prints cos th1 (as
+here); Eqs. 46-47 print cos th4 and cos th5 where the geometry gives sin: read literally they
+do not balance at all where gravity peaks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .design import G, SPRING_JOINTS, Design
+
+SPRING_COLUMNS = (1, 4, 5)  # joint index of each spring, in SPRING_JOINTS order
+
+
+def synthesised_stiffness_n_per_mm(design: Design) -> tuple[float, float, float]:
+    """Eqs. 42-44 (NZFL; d0 = 0 gives the ZFL Eq. 4), N/mm, ignoring any override."""
+    loads_nmm = (
+        design.l1 * (design.m1 + design.m2) * G,  # Eq. 42 numerator, N*mm
+        (design.a4 * design.m1 + design.l4 * design.m2) * G,  # Eq. 43
+        design.a5 * design.m2 * G,  # Eq. 44
+    )
+    out = []
+    for joint, load in zip(SPRING_JOINTS, loads_nmm, strict=True):
+        b, c, d0, _ = design.spring(joint)
+        out.append(load / (b * c * (1.0 - d0 / np.hypot(b, c))))
+    return tuple(float(k) for k in out)  # type: ignore[return-value]
+
+
+def stiffness_n_per_mm(design: Design) -> tuple[float, float, float]:
+    """The stiffness in use, N/mm: the override where the design gives one, else Eqs. 42-44."""
+    synth = synthesised_stiffness_n_per_mm(design)
+    chosen = []
+    for joint, k_syn in zip(SPRING_JOINTS, synth, strict=True):
+        k_override = design.spring(joint)[3]
+        chosen.append(k_syn if k_override is None else float(k_override))
+    return tuple(chosen)  # type: ignore[return-value]
+
+
+def _installation_si(design: Design) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """b, c, d0 in m and k in N/m, each (3,) in SPRING_JOINTS order."""
+    mm = 1e-3
+    b = np.array([design.spring(j)[0] for j in SPRING_JOINTS]) * mm
+    c = np.array([design.spring(j)[1] for j in SPRING_JOINTS]) * mm
+    d0 = np.array([design.spring(j)[2] for j in SPRING_JOINTS]) * mm
+    k = np.array(stiffness_n_per_mm(design)) * 1e3
+    return b, c, d0, k
+
+
+def _cos_between(s: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """cos of the angle between each spring's two arms, (N, 3): the law of cosines uses
+    d^2 = b^2 + c^2 - 2bc cos(angle). For R1 the link hangs at th1 from -y, the anchor is up
+    (+z): cos(angle) = -sin th1. For R4 and R5 the link is at th from +z: cos(angle) = cos th."""
+    return np.stack([-s[:, 1], c[:, 4], c[:, 5]], axis=-1)
+
+
+def _dcos_dtheta(s: np.ndarray, c: np.ndarray) -> np.ndarray:
+    return np.stack([-c[:, 1], -s[:, 4], -s[:, 5]], axis=-1)
+
+
+def lengths_from_sincos(design: Design, s: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Current spring lengths d1, d4, d5 in m, (N, 3)."""
+    b, cc, _, _ = _installation_si(design)
+    return np.sqrt(b * b + cc * cc - 2.0 * b * cc * _cos_between(s, c))
+
+
+def torques_from_sincos(design: Design, s: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Spring torques about R1, R4, R5 in N*m, (N, 3): -dU/dth (Eqs. 45-47 read as in the notes).
+
+    dU/dth = k (d - d0) dd/dth with dd/dth = -b c dcos/dth / d.
+    """
+    b, cc, d0, k = _installation_si(design)
+    d = np.sqrt(b * b + cc * cc - 2.0 * b * cc * _cos_between(s, c))
+    return k * b * cc * (1.0 - d0 / d) * _dcos_dtheta(s, c)
+
+
+def spring_energy(design: Design, theta: np.ndarray) -> np.ndarray:
+    """U = sum k/2 (d - d0)^2 in J, (N,). Works with complex theta (complex-step tests)."""
+    theta = np.asarray(theta)
+    b, cc, d0, k = _installation_si(design)
+    cosang = np.stack([-np.sin(theta[:, 1]), np.cos(theta[:, 4]), np.cos(theta[:, 5])], -1)
+    d = np.sqrt(b * b + cc * cc - 2.0 * b * cc * cosang)
+    return 0.5 * np.sum(k * (d - d0) ** 2, axis=-1)
+
+
+def endpoints(design: Design, T_base_frame: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Spring end points in the base frame, metres, (N, 3, 2, 3): [spring, (anchor, attach), xyz].
+
+    R1: the joint is the base origin rotated by th0; the anchor is c1 up the base z axis and the
+    attachment b1 along link 1. R4: the joint is the link-3 frame origin; the anchor is c4 up its
+    z axis, the attachment b4 along the arm link. R5: the same about the link-4 frame origin.
+    """
+    mm = 1e-3
+    n = theta.shape[0]
+    out = np.empty((n, 3, 2, 3))
+    R0 = T_base_frame[:, 0, :3, :3]
+    R3 = T_base_frame[:, 3, :3, :3]
+    t1, t4, t5 = theta[:, 1], theta[:, 4], theta[:, 5]
+    link1_dir = np.einsum("nij,nj->ni", R0, np.stack([0 * t1, -np.cos(t1), -np.sin(t1)], -1))
+    up0 = R0[:, :, 2]
+    out[:, 0, 0] = design.c1 * mm * up0
+    out[:, 0, 1] = design.b1 * mm * link1_dir
+    up3 = R3[:, :, 2]
+    for row, (t, origin, bb, cc) in enumerate(
+        (
+            (t4, T_base_frame[:, 3, :3, 3], design.b4, design.c4),
+            (t5, T_base_frame[:, 4, :3, 3], design.b5, design.c5),
+        ),
+        start=1,
+    ):
+        direction = np.einsum("nij,nj->ni", R3, np.stack([np.sin(t), 0 * t, np.cos(t)], -1))
+        out[:, row, 0] = origin + cc * mm * up3
+        out[:, row, 1] = origin + bb * mm * direction
+    return out
