@@ -1,8 +1,8 @@
 """ExoProto: a live virtual prototype of the Bilancia & Berselli (2021) upper-limb exoskeleton.
 
-    from app import Design, evaluate
-    ev = evaluate(Design.paper(), [0, 0, 0, 0, 0, 0])   # increments in rad
-    ev.holding  # (1, 6) N*m
+from app import Design, evaluate
+ev = evaluate(Design.paper(), [0, 0, 0, 0, 0, 0])   # increments in rad
+ev.holding  # (1, 6) N*m
 """
 
 from .design import Design, DesignError

@@ -166,7 +166,8 @@ class Design:
         try:
             text = p.read_text(encoding="utf-8")
         except OSError as exc:
-            raise DesignError("<file>", str(p), f"a readable design file ({exc.strerror})") from None
+            expected = f"a readable design file ({exc.strerror})"
+            raise DesignError("<file>", str(p), expected) from None
         return cls.from_json(text)
 
     def to_dict(self) -> dict[str, Any]:
@@ -277,13 +278,11 @@ def _validate(d: Design) -> None:
             finite(f"{key}[{i}]", v)
     for i, (lo, hi) in enumerate(zip(d.dtheta_min_deg, d.dtheta_max_deg, strict=True)):
         if lo > 0:
-            raise DesignError(
-                f"dtheta_min_deg[{i}]", lo, f"<= 0 deg so that the initial pose of R{i} is permitted"
-            )
+            expected = f"<= 0 deg so that the initial pose of R{i} is permitted"
+            raise DesignError(f"dtheta_min_deg[{i}]", lo, expected)
         if hi < 0:
-            raise DesignError(
-                f"dtheta_max_deg[{i}]", hi, f">= 0 deg so that the initial pose of R{i} is permitted"
-            )
+            expected = f">= 0 deg so that the initial pose of R{i} is permitted"
+            raise DesignError(f"dtheta_max_deg[{i}]", hi, expected)
         if lo > hi:
             raise DesignError(f"dtheta_min_deg[{i}]", lo, f"<= dtheta_max_deg[{i}] = {hi}")
     _check_springs_never_collapse(d)

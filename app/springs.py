@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .design import G, SPRING_JOINTS, Design
+from .design import SPRING_JOINTS, Design, G
 
 SPRING_COLUMNS = (1, 4, 5)  # joint index of each spring, in SPRING_JOINTS order
 

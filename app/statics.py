@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .design import G, Design
+from .design import Design, G
 from .kinematics import forward
 
 
