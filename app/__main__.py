@@ -1,0 +1,247 @@
+"""Command line: ``python -m app [SUBCOMMAND]``. Without a subcommand it starts the browser app.
+
+Units on the command line are the designer's: degrees, mm, N*mm, N/mm.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .design import JOINTS, SPRING_JOINTS, Design, DesignError
+from .movements import TrajectoryError, load_trajectory
+
+NMM = 1e3  # N*mm per N*m
+
+
+class CliError(Exception):
+    """A user-facing error: printed as one line, exit status 2."""
+
+
+def _design(path: str | None) -> Design:
+    return Design.paper() if path is None else Design.load(path)
+
+
+# ---- report ----------------------------------------------------------------------------------
+def cmd_report(args: argparse.Namespace) -> None:
+    from .report import format_report, report
+
+    rep = report(_design(args.design))
+    print(json.dumps(rep, indent=2) if args.json else format_report(rep))
+
+
+# ---- torques ---------------------------------------------------------------------------------
+def cmd_torques(args: argparse.Namespace) -> None:
+    from .model import evaluate
+    from .report import stiffness_dict
+
+    design = _design(args.design)
+    if args.trajectory is not None:
+        mov = load_trajectory(args.trajectory, design)
+        dtheta_deg, t = mov.dtheta_deg, mov.t_s
+    else:
+        dtheta_deg = np.asarray([args.dtheta], dtype=float)
+        t = None
+        _check_range(design, dtheta_deg[0])
+    ev = evaluate(design, np.radians(dtheta_deg))
+    if args.out is not None:
+        _write_torques_csv(Path(args.out), dtheta_deg, t, ev)
+        print(f"wrote {len(ev)} samples to {args.out}")
+        return
+    if args.json:
+        samples = [
+            {
+                "dtheta_deg": dtheta_deg[i].tolist(),
+                "holding_nmm": (ev.holding[i] * NMM).tolist(),
+                "spring_nmm": (ev.spring[i] * NMM).tolist(),
+                "balanced_nmm": (ev.balanced[i] * NMM).tolist(),
+                **({"t_s": float(t[i])} if t is not None else {}),
+            }
+            for i in range(len(ev))
+        ]
+        out = {
+            "units": {
+                "dtheta": "deg",
+                "torque": "N*mm",
+                "stiffness": "N/mm",
+                "t": "s",
+                "convention": "holding torque: what the actuator supplies, positive about "
+                "the joint axis; spring: torque the spring applies about R1, R4, R5; "
+                "balanced = holding - spring",
+            },
+            "joints": list(JOINTS),
+            "spring_joints": list(SPRING_JOINTS),
+            "stiffness_n_per_mm": stiffness_dict(design),
+            "samples": samples,
+        }
+        print(json.dumps(out, indent=2))
+        return
+    print("holding torque (what the actuator supplies), N*mm; balanced = holding - spring")
+    print(f"{'':10}" + "".join(f"{j:>10}" for j in JOINTS))
+    for i in range(len(ev)):
+        for label, arr in (("holding", ev.holding[i]), ("balanced", ev.balanced[i])):
+            print(f"{label:10}" + "".join(f"{v * NMM:10.1f}" for v in arr))
+
+
+def _check_range(design: Design, dtheta_deg: np.ndarray) -> None:
+    for i, v in enumerate(dtheta_deg):
+        lo, hi = design.dtheta_min_deg[i], design.dtheta_max_deg[i]
+        if not np.isfinite(v) or not lo <= v <= hi:
+            raise CliError(
+                f"--dtheta D{i} = {v:g} is invalid: expected a finite increment within "
+                f"the permitted range [{lo:g}, {hi:g}] deg of R{i}"
+            )
+
+
+def torques_csv_rows(dtheta_deg: np.ndarray, t: np.ndarray | None, ev) -> tuple[list, list]:
+    """Header and rows of the torque CSV (degrees, N*mm): shared with the browser download."""
+    header = (["t_s"] if t is not None else []) + [f"dtheta{i}_deg" for i in range(6)]
+    header += [f"holding_{j}_nmm" for j in JOINTS]
+    header += [f"spring_{j}_nmm" for j in SPRING_JOINTS]
+    header += [f"balanced_{j}_nmm" for j in JOINTS]
+    rows = []
+    for i in range(len(ev)):
+        row = ([f"{t[i]:.6g}"] if t is not None else []) + [f"{v:.6g}" for v in dtheta_deg[i]]
+        for arr in (ev.holding[i], ev.spring[i], ev.balanced[i]):
+            row += [f"{v * NMM:.6f}" for v in arr]
+        rows.append(row)
+    return header, rows
+
+
+def _write_torques_csv(path: Path, dtheta_deg, t, ev) -> None:
+    header, rows = torques_csv_rows(dtheta_deg, t, ev)
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+# ---- workspace -------------------------------------------------------------------------------
+def cmd_workspace(args: argparse.Namespace) -> None:
+    from .workspace import sample
+
+    design = _design(args.design)
+    if args.n < 1:
+        raise CliError(f"--n {args.n} is invalid: expected at least 1 point")
+    out = Path(args.out)
+    suffix = out.suffix.lower()
+    if suffix not in (".csv", ".npz", ".ply"):
+        raise CliError(f"--out {out} has suffix {suffix!r}: expected .csv, .npz or .ply")
+    ws = sample(design, args.n, all_joints=args.all_joints, seed=args.seed)
+    ev = ws.evaluation
+    q_mm = ws.Q * 1e3
+    if suffix == ".npz":
+        np.savez_compressed(
+            out,
+            Q_mm=q_mm,
+            dtheta_deg=np.degrees(ws.dtheta_rad),
+            holding_nmm=ev.holding * NMM,
+            balanced_nmm=ev.balanced * NMM,
+        )
+    elif suffix == ".csv":
+        header = ["x_mm", "y_mm", "z_mm"] + [f"dtheta{i}_deg" for i in range(6)]
+        header += [f"holding_{j}_nmm" for j in JOINTS] + [f"balanced_{j}_nmm" for j in JOINTS]
+        data = np.hstack([q_mm, np.degrees(ws.dtheta_rad), ev.holding * NMM, ev.balanced * NMM])
+        np.savetxt(out, data, delimiter=",", header=",".join(header), comments="", fmt="%.6g")
+    else:
+        _write_ply(out, q_mm)
+    print(f"wrote {args.n} workspace points (Q in mm, base frame) to {out}")
+
+
+def _write_ply(path: Path, points_mm: np.ndarray) -> None:
+    with path.open("w", encoding="utf-8") as fh:
+        fh.write("ply\nformat ascii 1.0\ncomment ExoProto workspace, Q in mm, base frame\n")
+        fh.write(f"element vertex {len(points_mm)}\n")
+        fh.write("property float x\nproperty float y\nproperty float z\nend_header\n")
+        np.savetxt(fh, points_mm, fmt="%.4f")
+
+
+# ---- urdf ------------------------------------------------------------------------------------
+def cmd_urdf(args: argparse.Namespace) -> None:
+    from .urdf import write_urdf_folder
+
+    design = _design(args.design)
+    path = write_urdf_folder(design, Path(args.out), height_m=args.height)
+    print(f"wrote {path}")
+
+
+# ---- serve -----------------------------------------------------------------------------------
+def cmd_serve(args: argparse.Namespace) -> None:
+    from .ui.server import serve
+
+    serve(_design(args.design), host=args.host, port=args.port)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m app",
+        description="ExoProto: virtual prototype of the Bilancia & Berselli (2021) exoskeleton.",
+    )
+    sub = p.add_subparsers(dest="command")
+
+    def with_design(sp: argparse.ArgumentParser) -> argparse.ArgumentParser:
+        sp.add_argument("--design", metavar="F", help="design JSON file (default: the paper's)")
+        return sp
+
+    sp = with_design(sub.add_parser("serve", help="start the browser app (the default)"))
+    sp.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
+    sp.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    sp.set_defaults(func=cmd_serve)
+
+    sp = with_design(sub.add_parser("report", help="stiffness and maxima vs the paper"))
+    sp.add_argument("--json", action="store_true", help="machine-readable output")
+    sp.set_defaults(func=cmd_report)
+
+    sp = with_design(sub.add_parser("torques", help="torques at poses (degrees in, N*mm out)"))
+    g = sp.add_mutually_exclusive_group(required=True)
+    g.add_argument(
+        "--dtheta",
+        nargs=6,
+        type=float,
+        metavar=("D0", "D1", "D2", "D3", "D4", "D5"),
+        help="joint increments in degrees from the initial pose",
+    )
+    g.add_argument("--trajectory", metavar="FILE.csv", help="CSV with dtheta0..dtheta5 (deg), t")
+    o = sp.add_mutually_exclusive_group()
+    o.add_argument("--json", action="store_true", help="machine-readable output")
+    o.add_argument("--out", metavar="FILE.csv", help="write a CSV instead")
+    sp.set_defaults(func=cmd_torques)
+
+    sp = with_design(sub.add_parser("workspace", help="sample the workspace (Fig. 9)"))
+    sp.add_argument("--n", type=int, default=20000, help="number of points (default 20000)")
+    sp.add_argument("--out", required=True, metavar="FILE", help=".csv, .npz or .ply")
+    sp.add_argument("--all-joints", action="store_true", help="vary th5 too (Fig. 9 fixes it)")
+    sp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    sp.set_defaults(func=cmd_workspace)
+
+    sp = with_design(sub.add_parser("urdf", help="write the URDF + meshes folder"))
+    sp.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    sp.add_argument("--height", type=float, default=1.8, help="mannequin height, m (default 1.8)")
+    sp.set_defaults(func=cmd_urdf)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
+        argv = ["serve", *argv]  # bare `python -m app [--design F ...]` starts the app
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except (DesignError, TrajectoryError, CliError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

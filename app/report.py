@@ -1,0 +1,101 @@
+"""Summaries of a design over the paper's movements as plain dicts (N*mm, N/mm)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .design import JOINTS, SPRING_JOINTS, Design
+from .model import Evaluation, evaluate
+from .movements import Movement, paper_movements
+from .springs import stiffness_n_per_mm
+
+# Sect. 4.3: "the maximum reached torque levels are 650 Nmm, 4500 Nmm, 1960 Nmm, 435 Nmm and
+# 135 Nmm for M1,b, M2, M3, M4,b and M5,b", over the three movements with the NZFL springs.
+PAPER_MAXIMA_NMM: dict[str, float] = {
+    "M1b": 650.0,
+    "M2": 4500.0,
+    "M3": 1960.0,
+    "M4b": 435.0,
+    "M5b": 135.0,
+}
+# which joint and which torque each reported figure is
+PAPER_MAXIMA_SOURCE: dict[str, tuple[int, str]] = {
+    "M1b": (1, "balanced"),
+    "M2": (2, "holding"),
+    "M3": (3, "holding"),
+    "M4b": (4, "balanced"),
+    "M5b": (5, "balanced"),
+}
+
+NMM_PER_NM = 1e3
+
+
+def stiffness_dict(design: Design) -> dict[str, float]:
+    return {"k" + j[1]: k for j, k in zip(SPRING_JOINTS, stiffness_n_per_mm(design), strict=True)}
+
+
+def movement_summary(ev: Evaluation) -> dict[str, Any]:
+    """Per-joint maxima of |holding| and |balanced| over one movement, N*mm."""
+    hold = np.abs(ev.holding).max(axis=0) * NMM_PER_NM
+    bal = np.abs(ev.balanced).max(axis=0) * NMM_PER_NM
+    return {
+        "holding_max_abs_nmm": {j: float(v) for j, v in zip(JOINTS, hold, strict=True)},
+        "balanced_max_abs_nmm": {j: float(v) for j, v in zip(JOINTS, bal, strict=True)},
+    }
+
+
+def paper_figures(evaluations: dict[str, Evaluation]) -> dict[str, float]:
+    """The five figures of Sect. 4.3 (N*mm) over all the given movements."""
+    out = {}
+    for key, (joint, kind) in PAPER_MAXIMA_SOURCE.items():
+        out[key] = float(
+            max(np.abs(getattr(ev, kind)[:, joint]).max() for ev in evaluations.values())
+            * NMM_PER_NM
+        )
+    return out
+
+
+def evaluate_movements(
+    design: Design, movements: dict[str, Movement] | None = None
+) -> dict[str, Evaluation]:
+    movements = paper_movements() if movements is None else movements
+    return {name: evaluate(design, m.dtheta_rad) for name, m in movements.items()}
+
+
+def report(design: Design) -> dict[str, Any]:
+    """Stiffness, per-movement maxima and the paper's five figures with relative differences."""
+    evaluations = evaluate_movements(design)
+    figures = paper_figures(evaluations)
+    return {
+        "units": {"torque": "N*mm", "stiffness": "N/mm"},
+        "stiffness_n_per_mm": stiffness_dict(design),
+        "movements": {name: movement_summary(ev) for name, ev in evaluations.items()},
+        "max_abs_nmm": figures,
+        "paper_max_abs_nmm": dict(PAPER_MAXIMA_NMM),
+        "relative_difference": {
+            k: (figures[k] - PAPER_MAXIMA_NMM[k]) / PAPER_MAXIMA_NMM[k] for k in figures
+        },
+    }
+
+
+def format_report(rep: dict[str, Any]) -> str:
+    """Plain-text rendering of :func:`report`."""
+    lines = ["Spring stiffness (N/mm):"]
+    lines += [f"  {k} = {v:.4f}" for k, v in rep["stiffness_n_per_mm"].items()]
+    lines.append("")
+    lines.append("Maxima over each movement, N*mm (holding = no springs; balanced = after springs)")
+    lines.append("  movement  torque     " + "".join(f"{j:>9}" for j in JOINTS))
+    for name, summ in rep["movements"].items():
+        for kind in ("holding", "balanced"):
+            vals = summ[f"{kind}_max_abs_nmm"]
+            lines.append(f"  {name:<9} {kind:<10} " + "".join(f"{vals[j]:9.1f}" for j in JOINTS))
+    lines.append("")
+    lines.append("Paper's figures (Sect. 4.3), over all three movements, N*mm:")
+    lines.append(f"  {'figure':<7}{'model':>10}{'paper':>10}{'diff':>9}")
+    for k, v in rep["max_abs_nmm"].items():
+        paper = rep["paper_max_abs_nmm"][k]
+        rel = rep["relative_difference"][k]
+        lines.append(f"  {k:<7}{v:10.1f}{paper:10.1f}{rel:+9.2%}")
+    return "\n".join(lines)

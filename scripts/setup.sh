@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Set up ExoProto on a fresh machine: a virtual environment with the app (and, with --test,
+# what the tests need: pytest, Pinocchio, playwright, ruff, plus Debian's Chromium and urdfdom's
+# check_urdf). No browser is downloaded: the browser tests drive Debian's /usr/bin/chromium.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+want_test=0
+[ "${1:-}" = "--test" ] && want_test=1
+
+PY=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  echo "[setup] creating .venv with $($PY --version)"
+  "$PY" -m venv .venv
+fi
+extras=""
+[ "$want_test" = 1 ] && extras="[test]"
+echo "[setup] installing the app${extras:+ with test extras} into .venv"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".${extras}"
+
+if [ "$want_test" = 1 ]; then
+  missing=()
+  [ -x /usr/bin/chromium ] || missing+=(chromium)
+  command -v check_urdf >/dev/null 2>&1 || missing+=(liburdfdom-tools)
+  fc-list 2>/dev/null | grep -qi dejavu || missing+=(fonts-dejavu-core)
+  if [ "${#missing[@]}" -gt 0 ]; then
+    echo "[setup] installing Debian packages: ${missing[*]}"
+    SUDO=""
+    [ "$(id -u)" = 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+  fi
+fi
+echo "[setup] ready"
