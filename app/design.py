@@ -235,47 +235,50 @@ def _number(key: str, value: Any) -> float:
 
 
 def _validate(d: Design) -> None:
-    def finite(key: str, value: float) -> None:
+    # NaN and inf are refused with the same valid range as any other bad value.
+    def finite(key: str, value: float, expected: str) -> None:
         if not math.isfinite(value):
-            raise DesignError(key, value, "a finite number")
+            raise DesignError(key, value, expected)
 
     for key in _LENGTHS + _SPRING_LENGTHS + ("m1", "m2"):
         value = getattr(d, key)
+        expected = f"a finite positive number ({UNITS[key]}), > 0"
         _number(key, value)
-        finite(key, value)
+        finite(key, value, expected)
         if value <= 0:
-            raise DesignError(key, value, f"a positive number ({UNITS[key]}), > 0")
+            raise DesignError(key, value, expected)
     for key in ("a4_frac", "a5_frac"):
         value = _number(key, getattr(d, key))
-        finite(key, value)
+        expected = "a finite fraction strictly between 0 and 1"
+        finite(key, value, expected)
         if not 0 < value < 1:
-            raise DesignError(key, value, "a fraction strictly between 0 and 1")
+            raise DesignError(key, value, expected)
     for joint in SPRING_JOINTS:
         n = joint[1]
         b, c, d0, k = d.spring(joint)
         key = "d0" + n
         _number(key, d0)
-        finite(key, d0)
         limit = math.hypot(b, c)
+        expected = (
+            f"0 <= d0{n} < sqrt(b{n}^2 + c{n}^2) = {limit:.3f} mm "
+            "(otherwise no positive stiffness balances the joint, Eq. 8)"
+        )
+        finite(key, d0, expected)
         if not 0 <= d0 < limit:
-            raise DesignError(
-                key,
-                d0,
-                f"0 <= d0{n} < sqrt(b{n}^2 + c{n}^2) = {limit:.3f} mm "
-                "(otherwise no positive stiffness balances the joint, Eq. 8)",
-            )
+            raise DesignError(key, d0, expected)
         if k is not None:
+            expected = "a finite positive stiffness in N/mm, > 0, or null to synthesise"
             _number("k" + n, k)
-            finite("k" + n, k)
+            finite("k" + n, k, expected)
             if k <= 0:
-                raise DesignError("k" + n, k, "a positive stiffness in N/mm, or null to synthesise")
+                raise DesignError("k" + n, k, expected)
     for key in _ANGLE_LISTS:
         values = getattr(d, key)
         if not isinstance(values, tuple) or len(values) != 6:
             raise DesignError(key, values, "a list of 6 numbers (degrees, R0..R5)")
         for i, v in enumerate(values):
             _number(f"{key}[{i}]", v)
-            finite(f"{key}[{i}]", v)
+            finite(f"{key}[{i}]", v, "a finite number of degrees")
     for i, (lo, hi) in enumerate(zip(d.dtheta_min_deg, d.dtheta_max_deg, strict=True)):
         if lo > 0:
             expected = f"<= 0 deg so that the initial pose of R{i} is permitted"
@@ -293,13 +296,23 @@ def _check_springs_never_collapse(d: Design) -> None:
     defined torque there; refuse such designs instead of producing NaN later."""
     # R1: d^2 = b^2 + c^2 + 2bc sin th1, zero only where b == c and sin th1 = -1.
     # R4, R5: d^2 = b^2 + c^2 - 2bc cos th, zero only where b == c and cos th = 1.
-    checks = (("1", 1, lambda t: -math.sin(t)), ("4", 4, math.cos), ("5", 5, math.cos))
-    for n, i, align in checks:
+    # The arms align (align = 1) at th1 = -90 deg and th4 = th5 = 0 (mod 360 deg); the grid alone
+    # can step over that angle, so it is added whenever it lies within the range.
+    checks = (
+        ("1", 1, lambda t: -math.sin(t), -math.pi / 2),
+        ("4", 4, math.cos, 0.0),
+        ("5", 5, math.cos, 0.0),
+    )
+    for n, i, align, aligned_at in checks:
         b, c = getattr(d, "b" + n), getattr(d, "c" + n)
         lo = math.radians(d.theta0_deg[i] + d.dtheta_min_deg[i])
         hi = math.radians(d.theta0_deg[i] + d.dtheta_max_deg[i])
         steps = 720
-        worst = max(align(lo + (hi - lo) * s / steps) for s in range(steps + 1))
+        angles = [lo + (hi - lo) * s / steps for s in range(steps + 1)]
+        first_aligned = aligned_at + 2 * math.pi * math.ceil((lo - aligned_at) / (2 * math.pi))
+        if first_aligned <= hi:
+            angles.append(first_aligned)
+        worst = max(align(t) for t in angles)
         d_min_sq = b * b + c * c - 2 * b * c * worst
         if d_min_sq <= (1e-6 * max(b, c)) ** 2:
             raise DesignError(
