@@ -1,0 +1,237 @@
+"""Independent references for the model tests, written from the paper and the model notes.
+
+Nothing here imports app.kinematics, app.statics or app.springs: the A matrices are typed again
+from Sect. 4.1, the mass positions from the notes' formulas (S, u4, u5), and the spring lengths
+from 3D end points instead of the law of cosines. Every function takes absolute angles
+``theta`` (N, 6) in radians, real or complex (complex step), and returns SI values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app import Design
+
+G = 9.81  # m/s^2, typed again from the paper rather than imported
+MM = 1e-3
+
+# Complex-step increment: d f/dx = Im f(x + i h) / h exactly up to O(h^2) = 1e-60 and free of
+# subtractive cancellation, so the derivative is as accurate as f itself.
+COMPLEX_STEP = 1e-30
+
+
+def torque_scale(design: Design) -> float:
+    """g (m1 + m2) (l1 + l4 + l5) in N*m: the largest gravity torque the chain can produce.
+
+    Torques cross zero inside the range, so per-element relative errors are meaningless there;
+    every torque tolerance in the tests is relative to this one scale (about 21 N*m for the
+    paper's design).
+    """
+    return G * (design.m1 + design.m2) * (design.l1 + design.l4 + design.l5) * MM
+
+
+def spring_scale(design: Design, k_n_per_m: np.ndarray) -> float:
+    """max k b c (N*m): the size of a spring torque, used beside torque_scale for balanced."""
+    bc = np.array([design.b1 * design.c1, design.b4 * design.c4, design.b5 * design.c5]) * MM**2
+    return float(np.max(k_n_per_m * bc))
+
+
+def _batch(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.zeros_like(x), np.ones_like(x)
+
+
+def rot_z(t: np.ndarray) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    z, o = _batch(t)
+    return np.stack(
+        [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2
+    )
+
+
+def rot_x(t: np.ndarray) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    z, o = _batch(t)
+    return np.stack(
+        [np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2
+    )
+
+
+def rot_y(t: np.ndarray) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    z, o = _batch(t)
+    return np.stack(
+        [np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2
+    )
+
+
+def _hom(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    n = R.shape[0]
+    T = np.zeros((n, 4, 4), dtype=np.result_type(R, p))
+    T[:, :3, :3] = R
+    T[:, :3, 3] = p
+    T[:, 3, 3] = 1.0
+    return T
+
+
+def printed_a_matrices(design: Design, theta: np.ndarray) -> list[np.ndarray]:
+    """A0..A5 exactly as printed in Sect. 4.1, each (N, 4, 4), metres."""
+    l1, r1, r2, r3 = design.l1 * MM, design.r1 * MM, design.r2 * MM, design.r3 * MM
+    l4, l5 = design.l4 * MM, design.l5 * MM
+    t = [theta[:, i] for i in range(6)]
+    z, o = _batch(t[0])
+    eye = np.broadcast_to(np.eye(3), (theta.shape[0], 3, 3))
+    s, c = np.sin, np.cos
+    return [
+        _hom(rot_z(t[0]), np.stack([z, z, z], -1)),
+        _hom(eye, np.stack([z, -l1 * c(t[1]), -l1 * s(t[1])], -1)),
+        _hom(rot_x(t[2]), np.stack([r1 * o, -r3 * s(t[2]), r3 * c(t[2])], -1)),
+        _hom(rot_z(t[3]), np.stack([r2 * s(t[3]), -r2 * c(t[3]), -r3 * o], -1)),
+        _hom(eye, np.stack([l4 * s(t[4]), z, l4 * c(t[4])], -1)),
+        _hom(rot_y(t[5]), np.stack([l5 * s(t[5]), z, l5 * c(t[5])], -1)),
+    ]
+
+
+def chained_frames(design: Design, theta: np.ndarray) -> list[np.ndarray]:
+    """A0, A0 A1, ..., A0 ... A5 by plain matmuls, each (N, 4, 4)."""
+    out = []
+    T = None
+    for A in printed_a_matrices(design, theta):
+        T = A if T is None else np.matmul(T, A)
+        out.append(T)
+    return out
+
+
+def shoulder_centre(design: Design, theta: np.ndarray) -> np.ndarray:
+    """S = Rz(th0) (r1, -l1 cos th1, -l1 sin th1), m, (N, 3) (notes, Frames)."""
+    p = np.stack(
+        [
+            design.r1 * MM + 0 * theta[:, 1],
+            -design.l1 * MM * np.cos(theta[:, 1]),
+            -design.l1 * MM * np.sin(theta[:, 1]),
+        ],
+        -1,
+    )
+    return np.einsum("nij,nj->ni", rot_z(theta[:, 0]), p)
+
+
+def arm_directions(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """R = Rz(th0) Rx(th2) Rz(th3) and the unit vectors u4, u5 of the notes, (N,3,3), (N,3)."""
+    R = rot_z(theta[:, 0]) @ rot_x(theta[:, 2]) @ rot_z(theta[:, 3])
+    z = 0 * theta[:, 4]
+    u4 = np.einsum("nij,nj->ni", R, np.stack([np.sin(theta[:, 4]), z, np.cos(theta[:, 4])], -1))
+    u5 = np.einsum("nij,nj->ni", R, np.stack([np.sin(theta[:, 5]), z, np.cos(theta[:, 5])], -1))
+    return R, u4, u5
+
+
+def mass_positions(design: Design, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """m1 at S + a4 u4, m2 at S + l4 u4 + a5 u5 (notes, Masses), m, (N, 3) each."""
+    S = shoulder_centre(design, theta)
+    _, u4, u5 = arm_directions(theta)
+    a4, a5 = design.a4_frac * design.l4 * MM, design.a5_frac * design.l5 * MM
+    return S + a4 * u4, S + design.l4 * MM * u4 + a5 * u5
+
+
+def potential(design: Design, theta: np.ndarray) -> np.ndarray:
+    """V = g (m1 z1 + m2 z2), J, (N,)."""
+    p1, p2 = mass_positions(design, theta)
+    return G * (design.m1 * p1[:, 2] + design.m2 * p2[:, 2])
+
+
+def spring_points(design: Design, theta: np.ndarray) -> np.ndarray:
+    """Spring (anchor, attachment) points from 3D geometry (notes, Springs), m, (N, 3, 2, 3).
+
+    R1: joint at the base origin, anchor c1 up the global z, attachment b1 along link 1.
+    R4: joint on the R4 axis at O3 = S - r2 y3, anchor c4 up z3, attachment b4 along u4.
+    R5: joint at O4 = O3 + l4 u4, anchor c5 up z3, attachment b5 along u5.
+    """
+    n = theta.shape[0]
+    R, u4, u5 = arm_directions(theta)
+    y3, z3 = R[:, :, 1], R[:, :, 2]
+    z = 0 * theta[:, 1]
+    link1 = np.einsum(
+        "nij,nj->ni",
+        rot_z(theta[:, 0]),
+        np.stack([z, -np.cos(theta[:, 1]), -np.sin(theta[:, 1])], -1),
+    )
+    up = np.stack([z, z, z + 1], -1)
+    O3 = shoulder_centre(design, theta) - design.r2 * MM * y3
+    O4 = O3 + design.l4 * MM * u4
+    out = np.zeros((n, 3, 2, 3), dtype=np.result_type(theta, float))
+    out[:, 0, 0] = design.c1 * MM * up
+    out[:, 0, 1] = design.b1 * MM * link1
+    out[:, 1, 0] = O3 + design.c4 * MM * z3
+    out[:, 1, 1] = O3 + design.b4 * MM * u4
+    out[:, 2, 0] = O4 + design.c5 * MM * z3
+    out[:, 2, 1] = O4 + design.b5 * MM * u5
+    return out
+
+
+def spring_lengths(design: Design, theta: np.ndarray) -> np.ndarray:
+    """|attachment - anchor| for the three springs, m, (N, 3). Complex-safe (no abs)."""
+    p = spring_points(design, theta)
+    diff = p[:, :, 1] - p[:, :, 0]
+    return np.sqrt(np.sum(diff * diff, axis=-1))
+
+
+def stiffness_eqs_42_44(design: Design) -> np.ndarray:
+    """k1, k4, k5 in N/mm typed from Eqs. 42-44 (N*mm loads over mm^2)."""
+    d = design
+    a4, a5 = d.a4_frac * d.l4, d.a5_frac * d.l5
+    k1 = d.l1 * (d.m1 + d.m2) * G / (d.b1 * d.c1 * (1 - d.d01 / np.sqrt(d.b1**2 + d.c1**2)))
+    k4 = (a4 * d.m1 * G + d.l4 * d.m2 * G) / (
+        d.b4 * d.c4 * (1 - d.d04 / np.sqrt(d.b4**2 + d.c4**2))
+    )
+    k5 = a5 * d.m2 * G / (d.b5 * d.c5 * (1 - d.d05 / np.sqrt(d.b5**2 + d.c5**2)))
+    return np.array([k1, k4, k5])
+
+
+def spring_energy(design: Design, theta: np.ndarray, k_n_per_m: np.ndarray) -> np.ndarray:
+    """U = sum k/2 (d - d0)^2, J, (N,), with d from 3D end points."""
+    d0 = np.array([design.d01, design.d04, design.d05]) * MM
+    return 0.5 * np.sum(k_n_per_m * (spring_lengths(design, theta) - d0) ** 2, axis=-1)
+
+
+def complex_step_gradient(f, theta: np.ndarray) -> np.ndarray:
+    """dF/dtheta_j for a scalar-per-row f: (N, 6) -> (N,), by complex step; returns (N, 6).
+
+    All six directions go through f in one batch of 6 N rows.
+    """
+    n = theta.shape[0]
+    pert = np.repeat(theta.astype(complex)[None], 6, axis=0)  # (6, N, 6)
+    for j in range(6):
+        pert[j, :, j] += 1j * COMPLEX_STEP
+    values = np.asarray(f(pert.reshape(6 * n, 6))).reshape(6, n)
+    return (values.imag / COMPLEX_STEP).T
+
+
+def paper_ranges_rad(design: Design) -> tuple[np.ndarray, np.ndarray]:
+    return np.radians(design.dtheta_min_deg), np.radians(design.dtheta_max_deg)
+
+
+def random_increments(design: Design, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Uniform increments over the design's permitted ranges, rad, (n, 6), ends included.
+
+    The first 2^6 rows are the corners of the range box, so the extremes are always checked.
+    """
+    lo, hi = paper_ranges_rad(design)
+    corners = np.array(np.meshgrid(*[[0, 1]] * 6, indexing="ij")).reshape(6, -1).T
+    u = np.concatenate([corners, rng.random((max(n - len(corners), 0), 6))])
+    return lo + u * (hi - lo)
+
+
+def random_design(rng: np.random.Generator) -> Design:
+    """A valid design far from the paper's: every length and mass scaled by 0.5-2, COM
+    fractions in (0.2, 0.8), spring arms b in 1.5-5 c (so a spring never nears zero length)
+    and free lengths anywhere in [0, 0.9 sqrt(b^2 + c^2))."""
+    base = Design.paper()
+    ch: dict[str, float] = {}
+    for key in ("l1", "r1", "r2", "r3", "l4", "l5", "m1", "m2"):
+        ch[key] = getattr(base, key) * rng.uniform(0.5, 2.0)
+    ch["a4_frac"] = rng.uniform(0.2, 0.8)
+    ch["a5_frac"] = rng.uniform(0.2, 0.8)
+    for n in "145":
+        c = rng.uniform(15.0, 60.0)
+        b = c * rng.uniform(1.5, 5.0)
+        ch["c" + n], ch["b" + n] = c, b
+        ch["d0" + n] = rng.uniform(0.0, 0.9) * np.hypot(b, c)
+    return base.replace(**{k: float(v) for k, v in ch.items()})
