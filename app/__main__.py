@@ -6,7 +6,6 @@ Units on the command line are the designer's: degrees, mm, N*mm, N/mm.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 from collections.abc import Sequence
@@ -99,27 +98,10 @@ def _check_range(design: Design, dtheta_deg: np.ndarray) -> None:
             )
 
 
-def torques_csv_rows(dtheta_deg: np.ndarray, t: np.ndarray | None, ev) -> tuple[list, list]:
-    """Header and rows of the torque CSV (degrees, N*mm): shared with the browser download."""
-    header = (["t_s"] if t is not None else []) + [f"dtheta{i}_deg" for i in range(6)]
-    header += [f"holding_{j}_nmm" for j in JOINTS]
-    header += [f"spring_{j}_nmm" for j in SPRING_JOINTS]
-    header += [f"balanced_{j}_nmm" for j in JOINTS]
-    rows = []
-    for i in range(len(ev)):
-        row = ([f"{t[i]:.6g}"] if t is not None else []) + [f"{v:.6g}" for v in dtheta_deg[i]]
-        for arr in (ev.holding[i], ev.spring[i], ev.balanced[i]):
-            row += [f"{v * NMM:.6f}" for v in arr]
-        rows.append(row)
-    return header, rows
-
-
 def _write_torques_csv(path: Path, dtheta_deg, t, ev) -> None:
-    header, rows = torques_csv_rows(dtheta_deg, t, ev)
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        w.writerows(rows)
+    from .report import torques_csv
+
+    path.write_text(torques_csv(dtheta_deg, t, ev), encoding="utf-8")
 
 
 # ---- workspace -------------------------------------------------------------------------------

@@ -99,3 +99,26 @@ def format_report(rep: dict[str, Any]) -> str:
         rel = rep["relative_difference"][k]
         lines.append(f"  {k:<7}{v:10.1f}{paper:10.1f}{rel:+9.2%}")
     return "\n".join(lines)
+
+
+def torques_csv_rows(
+    dtheta_deg: np.ndarray, t: np.ndarray | None, ev: Evaluation
+) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of the torque CSV (degrees, N*mm): shared with the browser download."""
+    header = (["t_s"] if t is not None else []) + [f"dtheta{i}_deg" for i in range(6)]
+    header += [f"holding_{j}_nmm" for j in JOINTS]
+    header += [f"spring_{j}_nmm" for j in SPRING_JOINTS]
+    header += [f"balanced_{j}_nmm" for j in JOINTS]
+    rows = []
+    for i in range(len(ev)):
+        row = ([f"{t[i]:.6g}"] if t is not None else []) + [f"{v:.6g}" for v in dtheta_deg[i]]
+        for arr in (ev.holding[i], ev.spring[i], ev.balanced[i]):
+            row += [f"{v * NMM_PER_NM:.6f}" for v in arr]
+        rows.append(row)
+    return header, rows
+
+
+def torques_csv(dtheta_deg: np.ndarray, t: np.ndarray | None, ev: Evaluation) -> str:
+    """The torque CSV as text."""
+    header, rows = torques_csv_rows(dtheta_deg, t, ev)
+    return "\n".join(",".join(r) for r in [header, *rows]) + "\n"

@@ -44,3 +44,40 @@ def sample_increments(
 def sample(design: Design, n: int = 20_000, all_joints: bool = False, seed: int = 0) -> Workspace:
     dtheta = sample_increments(design, n, all_joints, seed)
     return Workspace(dtheta, evaluate(design, dtheta))
+
+
+# ---- per-point values for colouring (Fig. 9 and the assistance map) ---------------------------
+ELBOW_FLEXION_RANGE_DEG = (0.0, 150.0)  # Norkin & White, AAOS: elbow flexion 0-150 deg
+
+
+def elbow_flexion_deg(design: Design, dtheta_rad: np.ndarray) -> np.ndarray:
+    """Anatomical elbow flexion th4 - th5 in degrees, (N,) (th5 is the forearm's absolute angle)."""
+    theta4 = np.radians(design.theta0_deg[4]) + dtheta_rad[:, 4]
+    theta5 = np.radians(design.theta0_deg[5]) + dtheta_rad[:, 5]
+    return np.degrees(theta4 - theta5)
+
+
+def wearable(design: Design, dtheta_rad: np.ndarray) -> np.ndarray:
+    """True where a wearer can take the pose: elbow flexion within 0-150 deg, (N,)."""
+    flex = elbow_flexion_deg(design, dtheta_rad)
+    lo, hi = ELBOW_FLEXION_RANGE_DEG
+    return (flex >= lo) & (flex <= hi)
+
+
+def spring_share(ev: Evaluation) -> np.ndarray:
+    """Share of the gravity torque at R1, R4 and R5 that the springs carry, 0..1, (N,).
+
+    1 - sum|balanced| / sum|holding| over the three sprung joints, clipped to [0, 1]: 1 means
+    the springs hold the arm alone, 0 means they give no net help (or work against it).
+    """
+    cols = [1, 4, 5]
+    need = np.abs(ev.holding[:, cols]).sum(axis=1)
+    left = np.abs(ev.balanced[:, cols]).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        share = np.where(need > 0, 1.0 - left / np.where(need > 0, need, 1.0), 1.0)
+    return np.clip(share, 0.0, 1.0)
+
+
+def motor_torque_needed_nmm(ev: Evaluation) -> np.ndarray:
+    """Largest |motor torque| still needed at R2..R5 after the springs, N*mm, (N,)."""
+    return np.abs(ev.balanced[:, 2:6]).max(axis=1) * 1e3
