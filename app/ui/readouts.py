@@ -1,0 +1,137 @@
+"""HTML readouts for the browser panel (pure functions of the model's numbers).
+
+Every element a test reads carries a ``data-testid``; every number carries its unit.
+"""
+
+from __future__ import annotations
+
+import html
+
+import numpy as np
+
+from ..actuators import MOTOR_JOINTS, Catalogue, motor_use, use_level
+from ..design import JOINTS, SPRING_JOINTS
+from ..model import Evaluation
+
+JOINT_WORDS = {
+    "R0": "shoulder girdle, forward / back",
+    "R1": "shoulder girdle, up / down",
+    "R2": "shoulder, abduction",
+    "R3": "shoulder, horizontal swing",
+    "R4": "shoulder, flexion",
+    "R5": "elbow, forearm lift",
+}
+
+LEVEL_COLOURS = {"ok": "#2f9e44", "high": "#e8a200", "over": "#e03131"}
+LEVEL_WORDS = {"ok": "fine", "high": "high", "over": "too high"}
+
+CONVENTION = (
+    "Torques in N·mm. <b>Holding</b>: what must act at the joint to hold the arm still against "
+    "gravity (positive about the joint axis). <b>Spring</b>: what the spring gives. "
+    "<b>Motor</b> = holding − spring: what is left for the motor (R2–R5) or, at R0/R1, "
+    "for the frame."
+)
+
+_STYLE = (
+    "<style>.exo-t{width:100%;border-collapse:collapse;font-size:0.78em}"
+    ".exo-t td,.exo-t th{padding:1px 3px;text-align:right;white-space:nowrap}"
+    ".exo-t th{font-weight:600;border-bottom:1px solid #8884}"
+    ".exo-t td.l,.exo-t th.l{text-align:left;white-space:normal}"
+    ".exo-note{font-size:0.72em;opacity:0.8;margin:2px 0}"
+    ".exo-err{color:#e03131;font-size:0.8em;font-weight:600}</style>"
+)
+
+
+def _num(value_nmm: float) -> str:
+    return f"{value_nmm:+.0f}" if abs(value_nmm) >= 0.5 else "0"
+
+
+def torque_table(ev: Evaluation, catalogue: Catalogue, row: int = 0) -> str:
+    """Per joint: holding, spring, motor (balanced) torque in N*mm and motor use."""
+    hold = ev.holding[row] * 1e3
+    bal = ev.balanced[row] * 1e3
+    spring = {j: ev.spring[row, k] * 1e3 for k, j in enumerate(SPRING_JOINTS)}
+    use = motor_use(ev.balanced[row : row + 1], catalogue)[0]
+    out = [
+        _STYLE,
+        '<table class="exo-t" data-testid="torques"><tr><th class="l">Joint</th>'
+        "<th>Holding</th><th>Spring</th><th>Motor</th><th>Motor use</th></tr>",
+    ]
+    for i, j in enumerate(JOINTS):
+        s = spring.get(j)
+        if j in MOTOR_JOINTS:
+            k = MOTOR_JOINTS.index(j)
+            level = use_level(float(use[k]))
+            colour = LEVEL_COLOURS[level]
+            use_cell = (
+                f'<span style="color:{colour};font-weight:600" data-testid="use-{j}" '
+                f'data-level="{level}">{use[k] * 100:.0f}% {LEVEL_WORDS[level]}</span>'
+            )
+        else:
+            use_cell = '<span style="opacity:0.6">no motor</span>'
+        out.append(
+            f'<tr><td class="l"><b>{j}</b> {html.escape(JOINT_WORDS[j])}</td>'
+            f'<td data-testid="holding-{j}">{_num(hold[i])}</td>'
+            f'<td data-testid="spring-{j}">{_num(s) if s is not None else "–"}</td>'
+            f'<td data-testid="balanced-{j}">{_num(bal[i])}</td><td>{use_cell}</td></tr>'
+        )
+    out.append("</table>")
+    stand_in = " (FLA figures are stand-ins: FHA-C mini ratings)" if catalogue.stand_in else ""
+    out.append(
+        f'<p class="exo-note">{CONVENTION} Motor use: |motor torque| / continuous rating of '
+        f"the fitted actuator{stand_in}; green below 60%, amber below 90%, red above.</p>"
+    )
+    return "".join(out)
+
+
+def spring_table(ev: Evaluation, row: int = 0) -> str:
+    """Per spring: stiffness (N/mm), current and free length (mm), force (N)."""
+    k = ev.stiffness / 1e3
+    d = ev.spring_length[row] * 1e3
+    d0 = ev.free_length * 1e3
+    f = ev.spring_force[row]
+    out = [
+        _STYLE,
+        '<table class="exo-t" data-testid="springs"><tr><th class="l">Spring</th>'
+        "<th>Stiffness</th><th>Length</th><th>Free length</th><th>Force</th></tr>",
+    ]
+    for n, j in enumerate(SPRING_JOINTS):
+        state = "stretched" if f[n] >= 0 else "compressed"
+        out.append(
+            f'<tr><td class="l"><b>{j}</b></td>'
+            f'<td data-testid="k-{j}">{k[n]:.3f} N/mm</td>'
+            f'<td data-testid="d-{j}">{d[n]:.1f} mm</td><td>{d0[n]:.1f} mm</td>'
+            f'<td data-testid="force-{j}">{abs(f[n]):.1f} N {state}</td></tr>'
+        )
+    out.append("</table>")
+    return "".join(out)
+
+
+def summary_line(ev: Evaluation, row: int = 0) -> str:
+    """One sentence for a demo audience: how much of the arm's weight the springs carry."""
+    cols = [1, 4, 5]
+    need = float(np.abs(ev.holding[row, cols]).sum())
+    left = float(np.abs(ev.balanced[row, cols]).sum())
+    share = 0.0 if need == 0 else max(0.0, 1.0 - left / need)
+    motor = float(np.abs(ev.balanced[row, 2:6]).max()) * 1e3
+    return (
+        f'<p data-testid="summary" style="font-size:0.85em;margin:2px 0">The springs carry '
+        f"<b>{share * 100:.0f}%</b> of the gravity torque at the three sprung joints; the "
+        f"hardest-working motor gives <b>{motor:.0f} N·mm</b>.</p>"
+    )
+
+
+def error_html(text: str | None, testid: str) -> str:
+    if not text:
+        return f'<div data-testid="{testid}"></div>'
+    return f'{_STYLE}<div class="exo-err" data-testid="{testid}">⚠ {html.escape(text)}</div>'
+
+
+def status_html(ready: bool, revision: int, note: str = "") -> str:
+    """The ready signal tests wait for: data-ready="1" once the scene has been sent."""
+    text = "Ready" if ready else "Loading…"
+    return (
+        f'<div data-testid="status" data-ready="{int(ready)}" data-revision="{revision}" '
+        f'style="font-size:0.75em;opacity:0.75">{text}{(" · " + html.escape(note)) if note else ""}'
+        "</div>"
+    )

@@ -1,0 +1,126 @@
+"""What the browser prototype shows, as plain data: no viser here, so it is testable headless.
+
+One ``PrototypeState`` is shared by every browser tab (one prototype that everyone sees, the
+usual viser way, which suits demos); the server guards it with a lock so that two people
+dragging at once leave a consistent state: each change is applied whole, in arrival order,
+and the latest value wins.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..body import PAPER_BODY_MASS_KG, PAPER_HEIGHT_M, segments_for_body
+from ..design import Design, DesignError
+from ..model import Evaluation, evaluate
+
+# Fields whose change moves meshes (the URDF must be regenerated), vs. model-only fields.
+GEOMETRY_FIELDS = frozenset({"l1", "r1", "r2", "r3", "l4", "l5"})
+
+
+@dataclass(frozen=True)
+class PrototypeState:
+    """design: the last VALID design; dtheta_deg: (6,) joint increments, degrees."""
+
+    design: Design
+    dtheta_deg: tuple[float, ...] = (0.0,) * 6
+    body_mass_kg: float = PAPER_BODY_MASS_KG
+    height_m: float = PAPER_HEIGHT_M
+    zfl: bool = False
+    saved_d0: tuple[float, float, float] | None = None  # free lengths to restore after ZFL
+    revision: int = 0
+    messages: dict[str, str] = field(default_factory=dict)  # section -> error shown there
+
+    def evaluation(self) -> Evaluation:
+        return evaluate(self.design, np.radians(self.dtheta_deg))
+
+    # ---- transitions: each returns a new state; an invalid request keeps the design --------
+    def with_joint(self, i: int, value_deg: float) -> PrototypeState:
+        lo, hi = self.design.dtheta_min_deg[i], self.design.dtheta_max_deg[i]
+        if not math.isfinite(value_deg):
+            return self._error("joints", f"R{i}: {value_deg} is not a finite angle")
+        v = min(max(float(value_deg), lo), hi)
+        dtheta = list(self.dtheta_deg)
+        dtheta[i] = v
+        return self._ok("joints", dtheta_deg=tuple(dtheta))
+
+    def with_pose(self, dtheta_deg: np.ndarray | tuple[float, ...]) -> PrototypeState:
+        clipped = np.clip(
+            np.asarray(dtheta_deg, dtype=float),
+            self.design.dtheta_min_deg,
+            self.design.dtheta_max_deg,
+        )
+        return self._ok("joints", dtheta_deg=tuple(float(v) for v in clipped))
+
+    def with_design_values(self, section: str, **changes: float | None) -> PrototypeState:
+        """Change design fields; on a DesignError keep the last valid design and say why."""
+        try:
+            design = self.design.replace(**changes)
+        except DesignError as exc:
+            return self._error(section, _explain(exc, self.design))
+        return self._ok(section, design=design, dtheta_deg=_clip(self.dtheta_deg, design))
+
+    def with_design(self, design: Design) -> PrototypeState:
+        """A whole new design (an upload): resets the pose and the ZFL switch."""
+        return replace(
+            self,
+            design=design,
+            dtheta_deg=(0.0,) * 6,
+            zfl=False,
+            saved_d0=None,
+            revision=self.revision + 1,
+            messages={},
+        )
+
+    def with_zfl(self, on: bool) -> PrototypeState:
+        """Zero-free-length springs (d0 = 0) on, or the previous free lengths back."""
+        if on == self.zfl:
+            return self
+        d = self.design
+        if on:
+            saved = (d.d01, d.d04, d.d05)
+            new = self.with_design_values("springs", d01=0.0, d04=0.0, d05=0.0)
+            return replace(new, zfl=True, saved_d0=saved)
+        paper = Design.paper()
+        d01, d04, d05 = self.saved_d0 or (paper.d01, paper.d04, paper.d05)
+        new = self.with_design_values("springs", d01=d01, d04=d04, d05=d05)
+        return replace(new, zfl=False, saved_d0=None)
+
+    def with_body(self, body_mass_kg: float, height_m: float) -> PrototypeState:
+        """Scale m1, m2, l4, l5 from body mass and height (see app.body)."""
+        try:
+            seg = segments_for_body(body_mass_kg, height_m)
+        except ValueError as exc:
+            return self._error("body", str(exc))
+        new = self.with_design_values("body", **seg)
+        if "body" in new.messages:
+            return new
+        return replace(new, body_mass_kg=float(body_mass_kg), height_m=float(height_m))
+
+    def reset_pose(self) -> PrototypeState:
+        return self._ok("joints", dtheta_deg=(0.0,) * 6)
+
+    def _ok(self, section: str, **changes) -> PrototypeState:
+        messages = {k: v for k, v in self.messages.items() if k != section}
+        return replace(self, revision=self.revision + 1, messages=messages, **changes)
+
+    def _error(self, section: str, text: str) -> PrototypeState:
+        return replace(self, revision=self.revision + 1, messages={**self.messages, section: text})
+
+
+def _clip(dtheta_deg: tuple[float, ...], design: Design) -> tuple[float, ...]:
+    lo, hi = design.dtheta_min_deg, design.dtheta_max_deg
+    return tuple(min(max(v, lo[i]), hi[i]) for i, v in enumerate(dtheta_deg))
+
+
+def _explain(exc: DesignError, kept: Design) -> str:
+    kept_value = getattr(kept, exc.key, None) if not exc.key.startswith("<") else None
+    tail = (
+        f" Keeping the last valid value, {exc.key} = {kept_value:g}."
+        if isinstance(kept_value, float)
+        else " Keeping the last valid design."
+    )
+    return f"{exc.key} = {exc.value!r} cannot be used: expected {exc.expected}.{tail}"
