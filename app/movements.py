@@ -80,6 +80,9 @@ def parse_trajectory_csv(text: str, design: Design, name: str = "trajectory") ->
     unknown = [h for h in header if h not in COLUMNS and h != "t"]
     if unknown:
         raise TrajectoryError(f"unknown columns {unknown}: expected {list(COLUMNS)} and t")
+    repeated = sorted({h for h in header if header.count(h) > 1})
+    if repeated:
+        raise TrajectoryError(f"columns {repeated} appear more than once: expected each once")
     idx = {h: i for i, h in enumerate(header)}
     rows: list[list[float]] = []
     times: list[float] = []
@@ -99,7 +102,8 @@ def parse_trajectory_csv(text: str, design: Design, name: str = "trajectory") ->
                 v = float(cell)
             except ValueError:
                 raise TrajectoryError(
-                    f"row {line_no}, {col} = {cell!r} is not a number (degrees)"
+                    f"row {line_no}, {col} = {cell!r} is not a number: expected an increment "
+                    f"in degrees within the permitted range [{lo[j]:g}, {hi[j]:g}] deg of R{j}"
                 ) from None
             if not math.isfinite(v) or not lo[j] <= v <= hi[j]:
                 raise TrajectoryError(
@@ -113,11 +117,13 @@ def parse_trajectory_csv(text: str, design: Design, name: str = "trajectory") ->
             try:
                 tv = float(cell)
             except ValueError:
-                raise TrajectoryError(f"row {line_no}, t = {cell!r} is not a number (s)") from None
-            if not math.isfinite(tv) or (times and tv <= times[-1]):
                 raise TrajectoryError(
-                    f"row {line_no}, t = {cell} is invalid: expected a finite time greater "
-                    f"than the previous row's {times[-1] if times else '-'} s"
+                    f"row {line_no}, t = {cell!r} is not a number: expected a time in seconds"
+                ) from None
+            if not math.isfinite(tv) or (times and tv <= times[-1]):
+                after = f" greater than the previous row's {times[-1]} s" if times else " (s)"
+                raise TrajectoryError(
+                    f"row {line_no}, t = {cell} is invalid: expected a finite time{after}"
                 )
             times.append(tv)
     if not rows:
@@ -129,7 +135,7 @@ def parse_trajectory_csv(text: str, design: Design, name: str = "trajectory") ->
 def load_trajectory(path: str | Path, design: Design) -> Movement:
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")  # -sig: spreadsheets often write a BOM
     except OSError as exc:
         raise TrajectoryError(f"cannot read trajectory {p}: {exc.strerror}") from None
     except UnicodeDecodeError:
