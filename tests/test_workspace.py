@@ -1,0 +1,71 @@
+"""Workspace sampling (Fig. 9): increments within Table 2, Q and per-point torques."""
+
+from __future__ import annotations
+
+import helpers_model as ref
+import numpy as np
+import pytest
+
+from app import Design, evaluate
+from app.workspace import sample, sample_increments
+
+N = 20_000
+
+
+def test_increments_cover_table_2_with_th5_fixed():
+    d = Design.paper()
+    dth = sample_increments(d, N, seed=3)
+    assert dth.shape == (N, 6)
+    lo, hi = np.radians(d.dtheta_min_deg), np.radians(d.dtheta_max_deg)
+    assert np.all(dth[:, :5] >= lo[:5])
+    assert np.all(dth[:, :5] <= hi[:5])
+    np.testing.assert_array_equal(dth[:, 5], 0.0)  # Fig. 9: th5 = th5,0
+    # uniform over each range: the extremes come within 0.1% of the bounds (for 20000 uniform
+    # draws the chance of missing is e^-20) and the mean is the midpoint within 1% of the width
+    # (5 standard errors).
+    width = hi[:5] - lo[:5]
+    assert np.all(dth[:, :5].min(axis=0) - lo[:5] < 1e-3 * width)
+    assert np.all(hi[:5] - dth[:, :5].max(axis=0) < 1e-3 * width)
+    assert np.all(np.abs(dth[:, :5].mean(axis=0) - (lo[:5] + hi[:5]) / 2) < 0.01 * width)
+
+
+def test_all_joints_samples_th5_too():
+    d = Design.paper()
+    dth = sample_increments(d, N, all_joints=True, seed=4)
+    lo5, hi5 = np.radians(d.dtheta_min_deg[5]), np.radians(d.dtheta_max_deg[5])
+    assert np.all((dth[:, 5] >= lo5) & (dth[:, 5] <= hi5))
+    assert dth[:, 5].min() - lo5 < 1e-3 * (hi5 - lo5)
+    assert hi5 - dth[:, 5].max() < 1e-3 * (hi5 - lo5)
+
+
+def test_ranges_follow_the_design():
+    d = Design.paper().replace(dtheta_min_deg=[0, -5, -10, 0, -1, -2], dtheta_max_deg=[1] * 5 + [0])
+    dth = np.degrees(sample_increments(d, 2000, all_joints=True, seed=5))
+    assert np.all(dth >= np.array(d.dtheta_min_deg) - 1e-12)
+    assert np.all(dth <= np.array(d.dtheta_max_deg) + 1e-12)
+
+
+def test_seed_reproduces_and_varies():
+    d = Design.paper()
+    np.testing.assert_array_equal(
+        sample_increments(d, 100, seed=9), sample_increments(d, 100, seed=9)
+    )
+    assert not np.array_equal(sample_increments(d, 100, seed=9), sample_increments(d, 100, seed=10))
+
+
+def test_n_must_be_positive():
+    with pytest.raises(ValueError, match="n = 0 is invalid"):
+        sample_increments(Design.paper(), 0)
+
+
+def test_sample_gives_q_and_torques_per_point():
+    d = ref.random_design(np.random.default_rng(6))
+    ws = sample(d, n=3000, seed=7)
+    th = np.radians(d.theta0_deg) + ws.dtheta_rad
+    q_chain = ref.chained_frames(d, th)[5][:, :3, 3]  # Eq. 18 by plain matmuls
+    np.testing.assert_allclose(ws.Q, q_chain, rtol=0, atol=1e-14)  # m, a few ulp (see kinematics)
+    assert ws.evaluation.holding.shape == (3000, 6)
+    # the per-point torques are the model's at those poses (virtual work, as in test_statics)
+    vw = ref.complex_step_gradient(lambda t: ref.potential(d, t), th)
+    np.testing.assert_allclose(ws.evaluation.holding, vw, rtol=0, atol=1e-9 * ref.torque_scale(d))
+    np.testing.assert_array_equal(ws.evaluation.balanced, evaluate(d, ws.dtheta_rad).balanced)
