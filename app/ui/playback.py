@@ -1,0 +1,240 @@
+"""Movements in the browser: Mov 1-3 (Table 3) or an uploaded trajectory, played back with
+uPlot charts of holding vs balanced torque over time (the paper's Figs. 12-16)."""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+
+from ..model import Evaluation, evaluate
+from ..movements import Movement, paper_movements
+from ..report import PAPER_MAXIMA_NMM, evaluate_movements, paper_figures, torques_csv
+
+if TYPE_CHECKING:
+    from .server import PrototypeApp
+
+PLOT_JOINTS = (1, 2, 3, 4, 5)
+PLOT_POINTS = 250  # samples drawn per chart (the model keeps every sample)
+FPS = 25.0
+PAPER_LABELS = {"mov1": "Mov 1", "mov2": "Mov 2", "mov3": "Mov 3"}
+
+
+class Player:
+    """Owns the movement controls, the charts and the playback thread."""
+
+    def __init__(self, app: PrototypeApp):
+        self.app = app
+        gui = app.server.gui
+        self.movements: dict[str, Movement] = {
+            PAPER_LABELS[k]: m for k, m in paper_movements().items()
+        }
+        self.name = "Mov 3"
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self.h_select = gui.add_dropdown("Movement", tuple(self.movements), initial_value="Mov 3")
+        self.h_select.on_update(lambda _: self._select(self.h_select.value))
+        up = gui.add_upload_button(
+            "Upload trajectory (CSV)",
+            icon=viser.Icon.UPLOAD,
+            mime_type="text/csv",
+            hint="Header dtheta0..dtheta5 in degrees, optional t in s",
+        )
+        up.on_upload(self._upload_cb)
+        self.h_msg = gui.add_html("")
+        buttons = gui.add_button_group("Playback", ("Play", "Pause", "Restart"))
+        buttons.on_click(self._button_cb)
+        self.h_time = gui.add_slider("Time, s", min=0.0, max=5.0, step=0.01, initial_value=0.0)
+        self.h_time.on_update(self._time_cb)
+        self.h_maxima = gui.add_html("")
+        self.h_plots = []
+        for j in PLOT_JOINTS:
+            series = (
+                {"label": "t, s"},
+                {"label": f"R{j} holding, N·mm", "stroke": "#868e96", "width": 2},
+                {"label": f"R{j} motor (balanced), N·mm", "stroke": "#1971c2", "width": 2},
+                {
+                    "label": "now",
+                    "stroke": "#e03131",
+                    "width": 0,
+                    "points": {"show": True, "size": 9, "fill": "#e03131"},
+                },
+            )
+            if j in (2, 3):  # no spring: balanced = holding
+                series = (
+                    series[0],
+                    series[1] | {"label": f"R{j} holding = motor, N·mm"},
+                    series[3],
+                )
+            empty = tuple(np.zeros(2) for _ in series)
+            self.h_plots.append(
+                gui.add_uplot(
+                    data=empty,
+                    series=series,
+                    title=f"R{j} torque over time",
+                    scales={"x": {"time": False}},
+                    aspect=2.2,
+                    legend={"show": True},
+                )
+            )
+        self._index = 0
+        self._select(self.name)
+
+    # ---- selection and evaluation ---------------------------------------------------------
+    def _select(self, name: str) -> None:
+        with self.app.lock:
+            self.pause()
+            self.name = name
+            self._evaluate()
+            self.h_time.max = float(self.movement.t_s[-1]) or 0.01
+            self.h_time.value = 0.0
+
+    @property
+    def movement(self) -> Movement:
+        return self.movements[self.name]
+
+    def _evaluate(self) -> None:
+        design = self.app.state.design
+        self.ev: Evaluation = evaluate(design, self.movement.dtheta_rad)
+        n = len(self.movement)
+        self._plot_idx = np.unique(np.linspace(0, n - 1, min(n, PLOT_POINTS)).round().astype(int))
+        paper = evaluate_movements(design)  # the three paper movements, for the paper's figures
+        self.h_maxima.content = _maxima_html(self.ev, paper, self.name)
+        self._draw_plots()
+
+    def design_changed(self) -> None:
+        self._evaluate()
+
+    def add_movement(self, mov: Movement) -> None:
+        with self.app.lock:
+            label = f"Upload: {mov.name}"
+            self.movements[label] = mov
+            self.h_select.options = tuple(self.movements)
+            self.h_select.value = label  # fires _select
+
+    def torques_csv(self) -> str:
+        with self.app.lock:
+            return torques_csv(self.movement.dtheta_deg, self.movement.t_s, self.ev)
+
+    # ---- drawing --------------------------------------------------------------------------
+    def _draw_plots(self) -> None:
+        idx = self._plot_idx
+        t = self.movement.t_s[idx]
+        now = np.full(t.shape, np.nan)
+        k = int(np.searchsorted(idx, self._index).clip(0, len(idx) - 1))
+        for h, j in zip(self.h_plots, PLOT_JOINTS, strict=True):
+            hold = self.ev.holding[idx, j] * 1e3
+            bal = self.ev.balanced[idx, j] * 1e3
+            marker = now.copy()
+            marker[k] = bal[k]
+            if j in (2, 3):
+                h.data = (t, hold, marker)
+            else:
+                h.data = (t, hold, bal, marker)
+
+    def show_index(self, i: int) -> None:
+        """Put the scene, readouts and chart markers at sample ``i`` of the movement."""
+        self._index = int(np.clip(i, 0, len(self.movement) - 1))
+        pose = self.movement.dtheta_deg[self._index]
+        self.app._apply(lambda s: s.with_pose(pose), sync="joints")
+        self._draw_plots()
+
+    # ---- callbacks ------------------------------------------------------------------------
+    def _time_cb(self, _event) -> None:
+        if self.app._syncing_time:
+            return
+        t = float(self.h_time.value)
+        self.show_index(int(np.searchsorted(self.movement.t_s, t - 1e-9)))
+
+    def _button_cb(self, event) -> None:
+        label = event.target.value
+        if label == "Play":
+            self.play()
+        elif label == "Pause":
+            self.pause()
+        else:
+            self.pause()
+            self._set_time(0.0)
+            self.show_index(0)
+
+    def _upload_cb(self, event) -> None:
+        f = event.target.value
+        error = self.app.upload_trajectory(f.name.rsplit(".", 1)[0], f.content)
+        self.h_msg.content = (
+            f'<div class="exo-err" data-testid="movement-error" style="color:#e03131;'
+            f'font-size:0.8em">⚠ {error}. Nothing was changed.</div>'
+            if error
+            else '<div data-testid="movement-error"></div>'
+        )
+
+    def _set_time(self, t: float) -> None:
+        self.app._syncing_time = True
+        try:
+            self.h_time.value = float(t)
+        finally:
+            self.app._syncing_time = False
+
+    # ---- playback thread ------------------------------------------------------------------
+    def play(self) -> None:
+        if self._thread is not None and self._thread.is_alive():
+            return
+        if self._index >= len(self.movement) - 1:
+            self._index = 0
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name="exoproto-playback", daemon=True)
+        self._thread.start()
+
+    def pause(self) -> None:
+        self._stop.set()
+        th = self._thread
+        if th is not None and th is not threading.current_thread():
+            th.join(timeout=2.0)
+        self._thread = None
+
+    stop = pause
+
+    @property
+    def playing(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def _run(self) -> None:
+        t_mov = self.movement.t_s
+        start_wall = time.perf_counter() - float(t_mov[self._index] - t_mov[0])
+        while not self._stop.is_set():
+            t = t_mov[0] + (time.perf_counter() - start_wall)
+            i = int(np.searchsorted(t_mov, t))
+            last = i >= len(t_mov) - 1
+            with self.app.lock:
+                if self._stop.is_set():
+                    break
+                self.show_index(len(t_mov) - 1 if last else i)
+                self._set_time(float(t_mov[self._index]))
+            if last:
+                break
+            self._stop.wait(1.0 / FPS)
+
+
+def _maxima_html(ev: Evaluation, paper: dict[str, Evaluation], name: str) -> str:
+    joints = ("R1", "R2", "R3", "R4", "R5")
+    hold = np.abs(ev.holding).max(axis=0) * 1e3
+    bal = np.abs(ev.balanced).max(axis=0) * 1e3
+    head = "".join(f"<th>{j}</th>" for j in joints)
+    row_h = "".join(f"<td>{hold[int(j[1])]:.0f}</td>" for j in joints)
+    row_b = "".join(f"<td data-testid='mov-max-{j}'>{bal[int(j[1])]:.0f}</td>" for j in joints)
+    figs = paper_figures(paper)
+    paper_rows = "".join(
+        f"<tr><td class='l'>{k}</td><td data-testid='paper-max-{k}'>{v:.0f}</td>"
+        f"<td>{PAPER_MAXIMA_NMM[k]:.0f}</td>"
+        f"<td>{(v - PAPER_MAXIMA_NMM[k]) / PAPER_MAXIMA_NMM[k]:+.1%}</td></tr>"
+        for k, v in figs.items()
+    )
+    return (
+        f"<table class='exo-t'><tr><th class='l'>{name}: max |torque|, N·mm</th>{head}</tr>"
+        f"<tr><td class='l'>holding</td>{row_h}</tr>"
+        f"<tr><td class='l'>motor (after springs)</td>{row_b}</tr></table>"
+        "<table class='exo-t' style='margin-top:4px'><tr><th class='l'>Over Mov 1-3</th>"
+        f"<th>model</th><th>paper (Sect. 4.3)</th><th>diff</th></tr>{paper_rows}</table>"
+    )

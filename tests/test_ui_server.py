@@ -1,0 +1,86 @@
+"""The browser prototype's server side: a real ViserServer, driven through its GUI handles.
+
+Setting a handle's value from Python fires its callbacks, as a browser change does; the readouts
+are then compared with ``evaluate`` for the same state (an independent call of the model).
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+import viser
+
+from app import Design, evaluate
+from app.ui.server import PrototypeApp
+
+
+@pytest.fixture(scope="module")
+def app():
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    proto = PrototypeApp(server, Design.paper())
+    yield proto
+    proto.player.stop()
+    server.stop()
+    proto.scene.close()
+
+
+def _cell(html: str, testid: str) -> str:
+    m = re.search(rf'data-testid="{testid}"[^>]*>([^<]*)<', html)
+    assert m, f"{testid} not in readout"
+    return m.group(1)
+
+
+def _holding_nmm(app, joint: str) -> float:
+    return float(_cell(app.h_torques.content, f"holding-{joint}"))
+
+
+def _balanced_nmm(app, joint: str) -> float:
+    return float(_cell(app.h_torques.content, f"balanced-{joint}"))
+
+
+def test_ready_signal_after_start(app):
+    assert 'data-ready="1"' in app.h_status.content
+
+
+def test_joint_slider_updates_readouts_to_evaluate(app):
+    app.h_joints[4].value = -45.0
+    app.h_joints[5].value = -100.0
+    ev = evaluate(app.state.design, np.radians(app.state.dtheta_deg))
+    assert app.state.dtheta_deg[4:] == (-45.0, -100.0)
+    for i, j in enumerate(("R0", "R1", "R2", "R3", "R4", "R5")):
+        # the table shows whole N*mm: agreement to the rounding of the display
+        assert _holding_nmm(app, j) == pytest.approx(ev.holding[0, i] * 1e3, abs=0.5)
+        assert _balanced_nmm(app, j) == pytest.approx(ev.balanced[0, i] * 1e3, abs=0.5)
+    app.h_joints[4].value = 0.0
+    app.h_joints[5].value = 0.0
+
+
+def test_spring_slider_changes_stiffness_readout(app):
+    app.h_spring_fields["d04"].value = 40.0
+    expected = Design.paper().replace(d04=40.0)
+    from app.springs import stiffness_n_per_mm
+
+    k4 = float(_cell(app.h_springs_out.content, "k-R4").split()[0])
+    assert k4 == pytest.approx(stiffness_n_per_mm(expected)[1], abs=5e-4)
+    app.h_spring_fields["d04"].value = 50.0
+
+
+def test_invalid_spring_shows_message_and_keeps_readouts(app):
+    before = app.h_torques.content
+    design_before = app.state.design
+    app.h_spring_fields["d01"].value = 150.0  # >= sqrt(b1^2 + c1^2) = 67.5 mm
+    assert app.state.design == design_before
+    assert "d01" in app.h_spring_err.content and "150" in app.h_spring_err.content
+    assert app.h_torques.content == before
+    app.h_spring_fields["d01"].value = 20.0
+    assert "d01" not in app.h_spring_err.content
+
+
+def test_geometry_change_reloads_the_robot(app):
+    gen = app.scene._generation
+    app.h_body_fields["l4"].value = 330.0
+    assert app.scene._generation == gen + 1
+    assert app.state.design.l4 == 330.0
+    app.h_body_fields["l4"].value = 307.0
