@@ -153,6 +153,70 @@ def cmd_urdf(args: argparse.Namespace) -> None:
     print(f"wrote {path}")
 
 
+# ---- optimize-springs -------------------------------------------------------------------------
+def cmd_optimize_springs(args: argparse.Namespace) -> None:
+    from .model import evaluate
+    from .optimize import optimise_springs
+    from .tasks import task_poses
+
+    design = _design(args.design)
+    out = Path(args.out)
+    if out.suffix.lower() != ".json":
+        raise CliError(f"--out {out} is invalid: expected a .json design file")
+    tasks = task_poses(design, args.tasks)
+    result = optimise_springs(design, tasks, objective=args.objective)
+    result.design.save(out)
+    # the proof is a fresh evaluation of the written file, not the optimiser's own figures
+    check = evaluate(type(design).load(out), tasks)
+    rows = []
+    for s in result.springs:
+        col = int(s.joint[1])
+        res = check.balanced[:, col] * NMM
+        after = (
+            float(np.max(np.abs(res)))
+            if args.objective == "max"
+            else float(np.sqrt(np.mean(res**2)))
+        )
+        rows.append(
+            {
+                "joint": s.joint,
+                "b_mm": s.b_mm,
+                "c_mm": s.c_mm,
+                "d0_mm": s.d0_mm,
+                "k_n_per_mm": s.k_n_per_mm,
+                "before_nmm": s.before_nmm,
+                "after_nmm": after,
+                "reduction": 1.0 - after / s.before_nmm if s.before_nmm else 0.0,
+            }
+        )
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "objective": args.objective,
+                    "tasks": args.tasks,
+                    "out": str(out),
+                    "springs": rows,
+                },
+                indent=2,
+            )
+        )
+        return
+    label = "worst-case" if args.objective == "max" else "RMS"
+    print(f"Springs optimised for the {label} motor torque over {args.tasks} ({len(tasks)} poses)")
+    print(
+        f"  {'spring':<7}{'b mm':>8}{'c mm':>8}{'d0 mm':>8}{'k N/mm':>9}"
+        f"{'before N*mm':>13}{'after N*mm':>12}{'change':>9}"
+    )
+    for r in rows:
+        print(
+            f"  {r['joint']:<7}{r['b_mm']:8.1f}{r['c_mm']:8.1f}{r['d0_mm']:8.1f}"
+            f"{r['k_n_per_mm']:9.3f}{r['before_nmm']:13.1f}{r['after_nmm']:12.1f}"
+            f"{-r['reduction']:+9.0%}"
+        )
+    print(f"wrote {out}")
+
+
 # ---- serve -----------------------------------------------------------------------------------
 def cmd_serve(args: argparse.Namespace) -> None:
     from .ui.server import serve
@@ -201,6 +265,22 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--all-joints", action="store_true", help="vary th5 too (Fig. 9 fixes it)")
     sp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     sp.set_defaults(func=cmd_workspace)
+
+    sp = with_design(sub.add_parser("optimize-springs", help="optimise b, c, d0, k of the springs"))
+    sp.add_argument(
+        "--tasks",
+        default="movements",
+        help="movements (Mov 1-3), workspace, or a trajectory FILE.csv",
+    )
+    sp.add_argument(
+        "--objective",
+        choices=("max", "rms"),
+        default="max",
+        help="minimise the worst-case (max) or RMS motor torque",
+    )
+    sp.add_argument("--out", required=True, metavar="OPTIMISED.json", help="full design file")
+    sp.add_argument("--json", action="store_true", help="machine-readable output")
+    sp.set_defaults(func=cmd_optimize_springs)
 
     sp = with_design(sub.add_parser("urdf", help="write the URDF + meshes folder"))
     sp.add_argument("--out", required=True, metavar="DIR", help="output folder")

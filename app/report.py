@@ -9,6 +9,7 @@ import numpy as np
 from .design import JOINTS, SPRING_JOINTS, Design
 from .model import Evaluation, evaluate
 from .movements import Movement, paper_movements
+from .sizing import DEFAULT_MARGIN, size_motors
 from .springs import stiffness_n_per_mm
 
 # Sect. 4.3: "the maximum reached torque levels are 650 Nmm, 4500 Nmm, 1960 Nmm, 435 Nmm and
@@ -68,6 +69,7 @@ def report(design: Design) -> dict[str, Any]:
     """Stiffness, per-movement maxima and the paper's five figures with relative differences."""
     evaluations = evaluate_movements(design)
     figures = paper_figures(evaluations)
+    all_balanced = np.vstack([ev.balanced for ev in evaluations.values()])
     return {
         "units": {"torque": "N*mm", "stiffness": "N/mm"},
         "stiffness_n_per_mm": stiffness_dict(design),
@@ -76,6 +78,40 @@ def report(design: Design) -> dict[str, Any]:
         "paper_max_abs_nmm": dict(PAPER_MAXIMA_NMM),
         "relative_difference": {
             k: (figures[k] - PAPER_MAXIMA_NMM[k]) / PAPER_MAXIMA_NMM[k] for k in figures
+        },
+        "motors": motor_sizing_dict(all_balanced),
+    }
+
+
+# Sect. 4.3: "FLA-11A-50FB and FLA-14A-100FB can satisfy the requirements at R4-R5 and at
+# R2-R3 respectively".
+PAPER_MOTORS = {
+    "R2": "FLA-14A-100FB",
+    "R3": "FLA-14A-100FB",
+    "R4": "FLA-11A-50FB",
+    "R5": "FLA-11A-50FB",
+}
+
+
+def motor_sizing_dict(balanced_nm: np.ndarray, margin: float = DEFAULT_MARGIN) -> dict[str, Any]:
+    """Motor sizing over a task set (see app.sizing), N*mm, with the paper's choice beside."""
+    sizes = size_motors(balanced_nm, margin=margin)
+    return {
+        "margin": margin,
+        "rule": "peak |motor torque| x margin <= continuous rating; one model per pair "
+        "R2-R3, R4-R5 as in the paper; FLA figures are stand-ins (FHA-C mini)",
+        "joints": {
+            j: {
+                "peak_nmm": m.peak_nm * NMM_PER_NM,
+                "rms_nmm": m.rms_nm * NMM_PER_NM,
+                "required_nmm": m.required_nm * NMM_PER_NM,
+                "actuator": None if m.actuator is None else m.actuator.model,
+                "continuous_rating_nmm": None
+                if m.actuator is None
+                else m.actuator.continuous_torque_nm * NMM_PER_NM,
+                "paper_actuator": PAPER_MOTORS[j],
+            }
+            for j, m in sizes.items()
         },
     }
 
@@ -98,6 +134,18 @@ def format_report(rep: dict[str, Any]) -> str:
         paper = rep["paper_max_abs_nmm"][k]
         rel = rep["relative_difference"][k]
         lines.append(f"  {k:<7}{v:10.1f}{paper:10.1f}{rel:+9.2%}")
+    motors = rep["motors"]
+    lines.append("")
+    lines.append(f"Motor sizing (margin x{motors['margin']:g}; {motors['rule']}):")
+    lines.append(
+        f"  {'motor':<6}{'peak N*mm':>10}{'RMS N*mm':>10}{'needs N*mm':>11}  "
+        f"{'smallest fit':<15}{'paper':<15}"
+    )
+    for j, m in motors["joints"].items():
+        lines.append(
+            f"  {j:<6}{m['peak_nmm']:10.1f}{m['rms_nmm']:10.1f}{m['required_nmm']:11.1f}  "
+            f"{m['actuator'] or 'none fits':<15}{m['paper_actuator']:<15}"
+        )
     return "\n".join(lines)
 
 

@@ -1,0 +1,24 @@
+"""Task sets for the design tools: the paper's movements, a workspace sample, or a trajectory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .design import Design
+from .movements import load_trajectory, paper_movements
+from .workspace import sample_increments, wearable
+
+WORKSPACE_TASK_POINTS = 4000
+
+
+def task_poses(design: Design, spec: str = "movements") -> np.ndarray:
+    """Joint increments (T, 6) in rad for ``spec``: 'movements' (Mov 1-3 of Table 3),
+    'workspace' (poses over all six joints that a wearer can take), or a trajectory CSV path."""
+    if spec == "movements":
+        return np.vstack([m.dtheta_rad for m in paper_movements().values()])
+    if spec == "workspace":
+        dtheta = sample_increments(design, 3 * WORKSPACE_TASK_POINTS, all_joints=True, seed=1)
+        return dtheta[wearable(design, dtheta)][:WORKSPACE_TASK_POINTS]
+    return load_trajectory(Path(spec), design).dtheta_rad
