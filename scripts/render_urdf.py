@@ -104,15 +104,17 @@ def main(
     height: int = 600,
     body_height_m: float = 1.8,
     extra_views: bool = False,
+    design: Design | None = None,
 ) -> list[Path]:
-    """Write ``urdf-<pose>.png`` (and, with ``extra_views``, more angles) into ``out``."""
+    """Write ``urdf-<pose>.png`` (and, with ``extra_views``, more angles) into ``out`` for
+    ``design`` (the paper's by default)."""
     import viser
     from playwright.sync_api import sync_playwright
     from viser.extras import ViserUrdf
 
     out.mkdir(parents=True, exist_ok=True)
     folder = Path(tempfile.mkdtemp(prefix="exoproto-render-"))
-    urdf_path = write_urdf_folder(Design.paper(), folder, height_m=body_height_m)
+    urdf_path = write_urdf_folder(design or Design.paper(), folder, height_m=body_height_m)
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     server.scene.set_up_direction("+z")
     server.gui.main_panel.minimize()  # keep the control panel out of the pictures
@@ -162,6 +164,8 @@ if __name__ == "__main__":
     ap.add_argument("--height", type=int, default=600)
     ap.add_argument("--body-height", type=float, default=1.8)
     ap.add_argument("--extra-views", action="store_true")
+    ap.add_argument("--design", type=Path, default=None, help="design JSON (default: paper)")
     a = ap.parse_args()
-    for path in main(a.out, a.width, a.height, a.body_height, a.extra_views):
+    des = None if a.design is None else Design.load(a.design)
+    for path in main(a.out, a.width, a.height, a.body_height, a.extra_views, des):
         print(path)
