@@ -26,10 +26,8 @@ LEVEL_COLOURS = {"ok": "#2f9e44", "high": "#e8a200", "over": "#e03131"}
 LEVEL_WORDS = {"ok": "fine", "high": "high", "over": "too high"}
 
 CONVENTION = (
-    "Torques in N·mm. <b>Holding</b>: what must act at the joint to hold the arm still against "
-    "gravity (positive about the joint axis). <b>Spring</b>: what the spring gives. "
-    "<b>Motor</b> = holding − spring: what is left for the motor (R2–R5) or, at R0/R1, "
-    "for the frame."
+    "N·mm. <b>Holding</b>: torque needed to hold the arm still against gravity (+ about the "
+    "joint axis). <b>Spring</b>: given by the spring. <b>Motor</b> = holding − spring."
 )
 
 _STYLE = (
@@ -76,10 +74,10 @@ def torque_table(ev: Evaluation, catalogue: Catalogue, row: int = 0) -> str:
             f'<td data-testid="balanced-{j}">{_num(bal[i])}</td><td>{use_cell}</td></tr>'
         )
     out.append("</table>")
-    stand_in = " (FLA figures are stand-ins: FHA-C mini ratings)" if catalogue.stand_in else ""
+    stand_in = " (FLA ratings are stand-ins)" if catalogue.stand_in else ""
     out.append(
-        f'<p class="exo-note">{CONVENTION} Motor use: |motor torque| / continuous rating of '
-        f"the fitted actuator{stand_in}; green below 60%, amber below 90%, red above.</p>"
+        f'<p class="exo-note">{CONVENTION} Motor use: share of the fitted actuator\'s '
+        f"continuous rating{stand_in}.</p>"
     )
     return "".join(out)
 

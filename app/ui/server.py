@@ -16,7 +16,7 @@ import viser
 
 from .. import workspace as ws
 from ..actuators import load_catalogue
-from ..body import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M
+from ..body import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M, PRESETS
 from ..design import Design, DesignError
 from ..model import evaluate
 from ..movements import TrajectoryError, parse_trajectory_csv
@@ -24,6 +24,7 @@ from . import readouts
 from .playback import Player
 from .scene import RAMP_CSS, Scene, ramp_colors
 from .state import GEOMETRY_FIELDS, PrototypeState
+from .tools import DesignTools
 
 JOINT_LABELS = {j: f"{j} · {w}" for j, w in readouts.JOINT_WORDS.items()}
 
@@ -107,6 +108,8 @@ class PrototypeApp:
             self._build_workspace()
         with tabs.add_tab("Movements", icon=viser.Icon.PLAYER_PLAY):
             self.player = Player(self)
+        with tabs.add_tab("Design tools", icon=viser.Icon.ADJUSTMENTS):
+            self.tools = DesignTools(self)
         with tabs.add_tab("Files", icon=viser.Icon.FILE):
             self._build_files()
 
@@ -200,6 +203,23 @@ class PrototypeApp:
         d = self.state.design
         self.h_body_fields: dict[str, object] = {}
         with gui.add_folder("Body size"):
+            labels = {p.label: p for p in PRESETS.values()}
+            self.h_preset = gui.add_dropdown(
+                "Preset",
+                ("Custom", *labels),
+                initial_value=PRESETS["male_p50"].label,
+                hint="Body mass and height percentiles: " + PRESETS["male_p95"].source,
+            )
+
+            @self.h_preset.on_update
+            def _(_event) -> None:
+                if self._syncing or self.h_preset.value not in labels:
+                    return
+                p = labels[self.h_preset.value]
+                self._apply(
+                    lambda s: s.with_body(p.body_mass_kg, p.height_m), geometry=True, sync="all"
+                )
+
             self.h_mass = gui.add_slider(
                 "Body mass, kg",
                 min=BODY_MASS_RANGE_KG[0],
@@ -293,6 +313,7 @@ class PrototypeApp:
             self._refresh(scene=True)
             if design_changed:
                 self.player.design_changed()
+                self.tools.refresh_sizing()
                 if self.h_ws_show.value:
                     self._refresh_workspace()
         self.last_update_ms = (time.perf_counter() - t0) * 1e3
@@ -319,6 +340,14 @@ class PrototypeApp:
                 h.value = float(getattr(d, key))
             self.h_mass.value = s.body_mass_kg
             self.h_height.value = s.height_m
+            self.h_preset.value = next(
+                (
+                    p.label
+                    for p in PRESETS.values()
+                    if (p.body_mass_kg, p.height_m) == (s.body_mass_kg, s.height_m)
+                ),
+                "Custom",
+            )
         finally:
             self._syncing = False
 
