@@ -84,3 +84,33 @@ def test_geometry_change_reloads_the_robot(app):
     assert app.scene._generation == gen + 1
     assert app.state.design.l4 == 330.0
     app.h_body_fields["l4"].value = 307.0
+
+
+def test_optimiser_apply_and_undo(app):
+    before = app.state.design
+    app.tools.start()
+    app.tools._thread.join(timeout=60)
+    res = app.tools.result
+    assert res is not None and 'data-testid="opt-R1"' in app.tools.h_result.content.replace(
+        "'", '"'
+    )
+    app.tools.apply()
+    assert app.state.design.k4 == pytest.approx(res.design.k4)
+    assert app.state.design.b1 == pytest.approx(res.design.b1)
+    # readouts follow the optimised springs
+    ev = evaluate(app.state.design, np.radians(app.state.dtheta_deg))
+    assert _balanced_nmm(app, "R4") == pytest.approx(ev.balanced[0, 4] * 1e3, abs=0.5)
+    app.tools.undo()
+    assert app.state.design == before
+
+
+def test_body_preset_scales_segments(app):
+    from app.body import PRESETS
+
+    p = PRESETS["female_p5"]
+    app.h_preset.value = p.label
+    assert app.state.design.l4 == pytest.approx(307.0 * p.height_m / 1.8)
+    assert app.state.design.m1 == pytest.approx(2.1 * p.body_mass_kg / 80.0)
+    assert app.h_height.value == pytest.approx(p.height_m)
+    app.h_preset.value = PRESETS["male_p50"].label
+    assert app.state.design == Design.paper()
