@@ -11,7 +11,8 @@ import numpy as np
 from . import kinematics, springs, statics
 from .design import Design
 
-_CHUNK = 8192  # rows per block: keeps every temporary in the CPU cache
+_CHUNK = 32768  # rows per block: each column temporary (256 kB) stays in L2; long numpy calls
+# let the threads overlap (measured on 2 cores: 8192 rows gains nothing from a second thread)
 _PARALLEL_MIN = 200_000  # below this, threads cost more than they save
 _POOL: ThreadPoolExecutor | None = None
 
@@ -24,27 +25,41 @@ def _pool() -> ThreadPoolExecutor:
 
 
 def _torques_block(
-    design: Design, theta: np.ndarray, holding: np.ndarray, spring: np.ndarray
+    design: Design,
+    theta0: np.ndarray,
+    dtheta: np.ndarray,
+    holding: np.ndarray,
+    spring: np.ndarray,
 ) -> None:
-    s, c = statics.sincos(theta)
-    holding[:] = statics.holding_from_sincos(design, s, c)
-    spring[:] = springs.torques_from_sincos(design, s, c)
+    # Structure of arrays: sin and cos of th = th0 + dth go into column-major blocks, one joint
+    # column at a time, so that every array the closed forms touch is contiguous and small.
+    # R0 never enters the statics (tau0 = 0, no spring): its column is skipped, left NaN.
+    s = np.empty(dtheta.shape, order="F")
+    c = np.empty(dtheta.shape, order="F")
+    s[:, 0] = c[:, 0] = np.nan
+    for j in range(1, dtheta.shape[1]):
+        s[:, j], c[:, j] = statics.sincos(theta0[j] + dtheta[:, j])
+    statics.holding_from_sincos(design, s, c, out=holding)
+    springs.torques_from_sincos(design, s, c, out=spring)
 
 
-def torques(design: Design, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Holding (N, 6) and spring (N, 3) torques in N*m for absolute angles ``theta`` (N, 6), rad.
+def torques(
+    design: Design, dtheta: np.ndarray, theta0: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Holding (N, 6) and spring (N, 3) torques in N*m at th = theta0 (6,) + dtheta (N, 6), rad.
 
-    Works through cache-sized blocks, on several threads for large batches (numpy releases the
-    GIL inside its loops).
+    The absolute angles are formed block by block (no (N, 6) temporary). Works through
+    cache-sized blocks, on several threads for large batches (numpy releases the GIL inside
+    its loops).
     """
-    n = theta.shape[0]
+    n = dtheta.shape[0]
     holding = np.empty((n, 6))
     spring = np.empty((n, 3))
     starts = range(0, n, _CHUNK)
 
     def run(i: int) -> None:
         j = min(i + _CHUNK, n)
-        _torques_block(design, theta[i:j], holding[i:j], spring[i:j])
+        _torques_block(design, theta0, dtheta[i:j], holding[i:j], spring[i:j])
 
     if n >= _PARALLEL_MIN:
         list(_pool().map(run, starts))
@@ -62,15 +77,20 @@ class Evaluation:
     spring: (N, 3) torque each spring (R1, R4, R5) applies about its joint, N*m.
     balanced: (N, 6) holding - spring (R0, R2, R3 unchanged), N*m.
     stiffness: (3,) stiffness in use for R1, R4, R5, N/m.
-    Q, kinematics, spring_length: computed on first access.
+    theta, Q, kinematics, spring_length: computed on first access.
     """
 
     def __init__(self, design: Design, dtheta: np.ndarray):
         self.design = design
         self.dtheta = dtheta
-        self.theta = kinematics.theta_rad(design, dtheta)
-        self.holding, self.spring = torques(design, self.theta)
+        theta0 = np.radians(np.asarray(design.theta0_deg))
+        self.holding, self.spring = torques(design, dtheta, theta0)
         self.stiffness = np.array(springs.stiffness_n_per_mm(design)) * 1e3
+
+    @cached_property
+    def theta(self) -> np.ndarray:
+        """Absolute angles th0 + dth, rad, (N, 6): the same sums the torques were computed at."""
+        return kinematics.theta_rad(self.design, self.dtheta)
 
     def __len__(self) -> int:
         return self.dtheta.shape[0]

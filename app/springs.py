@@ -66,24 +66,35 @@ def _cos_between(s: np.ndarray, c: np.ndarray) -> np.ndarray:
     return np.stack([-s[:, 1], c[:, 4], c[:, 5]], axis=-1)
 
 
-def _dcos_dtheta(s: np.ndarray, c: np.ndarray) -> np.ndarray:
-    return np.stack([-c[:, 1], -s[:, 4], -s[:, 5]], axis=-1)
-
-
 def lengths_from_sincos(design: Design, s: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Current spring lengths d1, d4, d5 in m, (N, 3)."""
     b, cc, _, _ = _installation_si(design)
     return np.sqrt(b * b + cc * cc - 2.0 * b * cc * _cos_between(s, c))
 
 
-def torques_from_sincos(design: Design, s: np.ndarray, c: np.ndarray) -> np.ndarray:
+def torques_from_sincos(
+    design: Design, s: np.ndarray, c: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
     """Spring torques about R1, R4, R5 in N*m, (N, 3): -dU/dth (Eqs. 45-47 read as in the notes).
 
-    dU/dth = k (d - d0) dd/dth with dd/dth = -b c dcos/dth / d.
+    dU/dth = k (d - d0) dd/dth with dd/dth = -b c dcos/dth / d, so the torque is
+    k b c (1 - d0/d) dcos/dth. s and c are (N, 6), read one joint column at a time as in
+    statics.holding_from_sincos. ``out``, if given, (N, 3), is filled and returned.
     """
     b, cc, d0, k = _installation_si(design)
-    d = np.sqrt(b * b + cc * cc - 2.0 * b * cc * _cos_between(s, c))
-    return k * b * cc * (1.0 - d0 / d) * _dcos_dtheta(s, c)
+    b2c2 = b * b + cc * cc
+    two_bc = 2.0 * b * cc
+    kbc = k * b * cc
+    if out is None:
+        out = np.empty((s.shape[0], 3))
+    # R1, Eq. 45: d1^2 = b1^2 + c1^2 + 2 b1 c1 sin th1, torque -k1 b1 c1 (1 - d01/d1) cos th1.
+    d1 = np.sqrt(b2c2[0] + two_bc[0] * s[:, 1])
+    out[:, 0] = -kbc[0] * (1.0 - d0[0] / d1) * c[:, 1]
+    # R4, R5, Eqs. 46-47 with sin: d^2 = b^2 + c^2 - 2 b c cos th, torque -k b c (1 - d0/d) sin th.
+    for col, joint in ((1, 4), (2, 5)):
+        d = np.sqrt(b2c2[col] - two_bc[col] * c[:, joint])
+        out[:, col] = -kbc[col] * (1.0 - d0[col] / d) * s[:, joint]
+    return out
 
 
 def spring_energy(design: Design, theta: np.ndarray) -> np.ndarray:

@@ -69,6 +69,8 @@ def test_shapes_units_and_balanced_definition():
     assert ev.balanced.shape == (500, 6)
     assert ev.Q.shape == (500, 3)
     np.testing.assert_array_equal(ev.theta, np.radians(d.theta0_deg) + dth)
+    assert np.all(ev.holding[:, 0] == 0.0)  # tau0 = 0 exactly through the batched kernel too
+    assert np.all(np.isfinite(ev.balanced))
     # balanced = holding - spring at R1, R4, R5 (Eqs. 48-50), unchanged at R0, R2, R3
     np.testing.assert_array_equal(ev.balanced[:, [0, 2, 3]], ev.holding[:, [0, 2, 3]])
     np.testing.assert_array_equal(ev.balanced[:, [1, 4, 5]], ev.holding[:, [1, 4, 5]] - ev.spring)
@@ -106,6 +108,7 @@ def test_threaded_path_equals_unthreaded_rows_exactly():
         part = evaluate(d, dth[a:b])
         np.testing.assert_array_equal(ev.holding[a:b], part.holding)
         np.testing.assert_array_equal(ev.spring[a:b], part.spring)
+    assert np.all(ev.holding[:, 0] == 0.0)
     for i in np.random.default_rng(44).integers(0, n, 200):
         one = evaluate(d, dth[i])
         np.testing.assert_array_equal(one.holding[0], ev.holding[i])
