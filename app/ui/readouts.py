@@ -95,9 +95,11 @@ def spring_table(ev: Evaluation, row: int = 0) -> str:
     ]
     for n, j in enumerate(SPRING_JOINTS):
         state = "stretched" if f[n] >= 0 else "compressed"
+        source = "set by hand" if ev.design.spring(j)[3] is not None else "synthesised"
         out.append(
             f'<tr><td class="l"><b>{j}</b></td>'
-            f'<td data-testid="k-{j}">{k[n]:.3f} N/mm</td>'
+            f'<td data-testid="k-{j}" title="{source}">{k[n]:.3f} N/mm'
+            f"{'' if source == 'synthesised' else ' (set)'}</td>"
             f'<td data-testid="d-{j}">{d[n]:.1f} mm</td><td>{d0[n]:.1f} mm</td>'
             f'<td data-testid="force-{j}">{abs(f[n]):.1f} N {state}</td></tr>'
         )
