@@ -1,0 +1,251 @@
+"""Benchmark of the analytical model core (issue 2, item 10). A script, not a timed test.
+
+Prints, in one run:
+1. poses/s of ``evaluate`` (holding torques + springs) on one million random poses, float64;
+2. poses/s of a per-pose loop of an independent reference, measured on a subset and
+   extrapolated: Pinocchio's computeGeneralizedGravity on the exoskeleton URDF when there is one
+   (``app.urdf.write_urdf_folder`` or the committed ``urdf/exoskeleton_mannequin.urdf``), else the
+   virtual-work routine (complex-step derivative of ``statics.potential_energy``, one pose per
+   call); the line says which, and how well it agrees with ``evaluate``;
+3. the ratio of the two;
+4. the time of one full design evaluation: stiffness synthesis + the three Table 3 movements at
+   1000 samples each (maxima of |holding| and |balanced| per joint), median of many repeats,
+   each on a freshly built design so that nothing is reused between repeats.
+
+Targets (issue 2): >= 10 M poses/s, >= 10x the per-pose reference, full evaluation < 2 ms.
+
+Run: .venv/bin/python benchmarks/bench_model.py [--poses 1000000] [--subset 20000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from app import Design, evaluate, springs, statics  # noqa: E402
+from app.movements import paper_movements  # noqa: E402
+from app.workspace import sample_increments  # noqa: E402
+
+COMMITTED_URDF = ROOT / "urdf" / "exoskeleton_mannequin.urdf"
+COMPLEX_STEP = 1e-30
+
+
+def run_times(fn: Callable[[], object], repeats: int) -> list[float]:
+    """Wall-clock seconds of ``repeats`` runs of ``fn``."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+# ---- references --------------------------------------------------------------------------------
+class Reference:
+    """A per-pose routine giving the holding torques (6,) in N*m for absolute angles (6,)."""
+
+    name: str
+
+    def torques(self, theta: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def loop(self, theta: np.ndarray) -> None:
+        """The timed per-pose loop over ``theta`` (N, 6)."""
+        for q in theta:
+            self.torques(q)
+
+
+class VirtualWork(Reference):
+    """tau = dV/dtheta by complex step on the A chain: one (6, 6) complex batch per pose."""
+
+    name = "virtual work (complex step of statics.potential_energy), per pose"
+
+    def __init__(self, design: Design):
+        self.design = design
+        self.step = 1j * COMPLEX_STEP * np.eye(6)
+
+    def torques(self, theta: np.ndarray) -> np.ndarray:
+        v = statics.potential_energy(self.design, theta[None, :] + self.step)
+        return v.imag / COMPLEX_STEP
+
+
+class PinocchioGravity(Reference):
+    """computeGeneralizedGravity on a URDF built with mimic joints (the two parallelograms)."""
+
+    def __init__(self, urdf: Path, theta0: np.ndarray, use_increments: bool):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model = pin.buildModelFromUrdf(str(urdf), mimic=True)
+        self.data = self.model.createData()
+        self.offset = theta0 if use_increments else np.zeros(6)
+        zero = "dtheta" if use_increments else "theta"
+        self.name = f"Pinocchio computeGeneralizedGravity on {urdf.name} (q = {zero}), per pose"
+
+    def torques(self, theta: np.ndarray) -> np.ndarray:
+        return self.pin.computeGeneralizedGravity(self.model, self.data, theta - self.offset)
+
+    def loop(self, theta: np.ndarray) -> None:
+        # q is prepared outside the loop: only Pinocchio's own call is timed per pose
+        qs = list(np.ascontiguousarray(theta - self.offset))
+        t_start = time.perf_counter()
+        for q in qs:
+            self.pin.computeGeneralizedGravity(self.model, self.data, q)
+        self.loop_seconds = time.perf_counter() - t_start
+
+
+def find_urdf(design: Design, out_dir: Path) -> tuple[Path, str] | None:
+    """The exoskeleton URDF for ``design`` and where it came from: written by app.urdf if it
+    can, else the committed one, else None."""
+    try:
+        from app.urdf import write_urdf_folder  # type: ignore[attr-defined]
+    except ImportError:
+        write_urdf_folder = None
+    if write_urdf_folder is not None:
+        try:
+            path = Path(write_urdf_folder(design, out_dir))
+            if path.is_dir():
+                path = next(iter(sorted(path.glob("*.urdf"))), None)
+            if path is not None and path.is_file():
+                return path, "written by app.urdf.write_urdf_folder"
+        except Exception as exc:  # a reference that fails is reported, not fatal
+            print(f"  (app.urdf.write_urdf_folder failed: {exc!r})")
+    if COMMITTED_URDF.is_file():
+        return COMMITTED_URDF, "committed"
+    return None
+
+
+def choose_reference(
+    design: Design, theta: np.ndarray, holding: np.ndarray, out_dir: Path, wanted: str
+) -> tuple[Reference, float]:
+    """Pinocchio if a URDF exists and its joints map onto th0..th5 (checked on a few poses),
+    else virtual work (or the one ``wanted``). Returns the reference and its largest
+    disagreement with ``evaluate`` over ``theta``, relative to g (m1 + m2) (l1 + l4 + l5)."""
+    scale = 9.81 * (design.m1 + design.m2) * (design.l1 + design.l4 + design.l5) * 1e-3
+
+    def disagreement(ref: Reference) -> float:
+        worst = max(np.max(np.abs(ref.torques(q) - h)) for q, h in zip(theta, holding, strict=True))
+        return float(worst) / scale
+
+    found = find_urdf(design, out_dir) if wanted != "virtual-work" else None
+    if found is not None:
+        urdf, source = found
+        try:
+            theta0 = np.radians(design.theta0_deg)
+            for use_increments in (False, True):
+                ref = PinocchioGravity(urdf, theta0, use_increments)
+                ref.name += f" ({source})"
+                if ref.model.nv != 6:
+                    print(f"  ({urdf.name}: nv = {ref.model.nv}, not 6: mimic joints not found)")
+                    break
+                err = disagreement(ref)
+                if err <= 1e-9:
+                    return ref, err
+            print(f"  ({urdf.name}: its joints do not reproduce evaluate; using virtual work)")
+        except Exception as exc:
+            print(f"  (Pinocchio could not use {urdf}: {exc!r}; using virtual work)")
+    elif wanted != "virtual-work":
+        print("  (no exoskeleton URDF yet: the reference is the virtual-work routine)")
+    ref = VirtualWork(design)
+    return ref, disagreement(ref)
+
+
+# ---- the full design evaluation ----------------------------------------------------------------
+def full_design_evaluation(design: Design, movements_rad: list[np.ndarray]) -> dict[str, object]:
+    """What one optimisation candidate costs: stiffness synthesis (Eqs. 42-44) and, per Table 3
+    movement, the maxima of |holding| and |balanced| per joint, N*m."""
+    out: dict[str, object] = {"stiffness_n_per_mm": springs.stiffness_n_per_mm(design)}
+    for i, dtheta in enumerate(movements_rad, start=1):
+        ev = evaluate(design, dtheta)
+        out[f"mov{i}"] = (np.abs(ev.holding).max(axis=0), np.abs(ev.balanced).max(axis=0))
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--poses", type=int, default=1_000_000, help="poses for evaluate")
+    parser.add_argument("--subset", type=int, default=20_000, help="poses for the per-pose loop")
+    parser.add_argument("--repeats", type=int, default=7, help="timed runs of evaluate (best)")
+    parser.add_argument("--design-repeats", type=int, default=300, help="full evaluations timed")
+    parser.add_argument(
+        "--reference",
+        choices=("auto", "virtual-work"),
+        default="auto",
+        help="auto: Pinocchio on the URDF when there is one, else virtual work",
+    )
+    args = parser.parse_args(argv)
+
+    design = Design.paper()
+    rng_seed = 2021
+    dtheta = sample_increments(design, args.poses, all_joints=True, seed=rng_seed)
+    theta = np.radians(design.theta0_deg) + dtheta
+    print(f"numpy {np.__version__}, float64, {args.poses:,} random poses over Table 2")
+
+    # 1. evaluate, the whole batch at once (chunked and threaded inside)
+    evaluate(design, dtheta[:10_000])  # warm-up: thread pool, caches
+    times = run_times(lambda: evaluate(design, dtheta), args.repeats)
+    t_eval = min(times)  # the run least disturbed by the rest of the machine
+    rate_eval = args.poses / t_eval
+    print(
+        f"evaluate (holding + springs): best {t_eval * 1e3:.1f} ms -> {rate_eval / 1e6:.2f} M "
+        f"poses/s (median of {args.repeats}: {args.poses / statistics.median(times) / 1e6:.2f})"
+    )
+
+    # 2. per-pose reference on a subset
+    subset = min(args.subset, args.poses)
+    ev_subset = evaluate(design, dtheta[:subset])
+    with tempfile.TemporaryDirectory() as tmp:
+        ref, rel_err = choose_reference(
+            design, theta[:200], ev_subset.holding[:200], Path(tmp), args.reference
+        )
+        poses = theta[:subset]
+        t_ref = min(run_times(lambda: ref.loop(poses), 1))
+        t_ref = getattr(ref, "loop_seconds", t_ref)
+    rate_ref = subset / t_ref
+    print(f"reference: {ref.name}")
+    print(f"  agrees with evaluate to {rel_err:.1e} of g(m1+m2)(l1+l4+l5)")
+    print(
+        f"  {subset:,} poses in {t_ref * 1e3:.1f} ms -> {rate_ref / 1e6:7.4f} M poses/s "
+        f"(1 M poses extrapolated: {1e6 / rate_ref:.2f} s)"
+    )
+    print(f"ratio evaluate / reference: {rate_eval / rate_ref:,.0f}x")
+
+    # 3. one full design evaluation, each repeat on a new design (no reuse of anything)
+    movements_rad = [m.dtheta_rad for m in paper_movements(samples=1000).values()]
+    t0 = time.perf_counter()
+    designs = [design.replace(m1=2.1 + 1e-9 * i) for i in range(args.design_repeats)]
+    t_build = (time.perf_counter() - t0) / args.design_repeats
+    for d in designs[:5]:
+        full_design_evaluation(d, movements_rad)  # warm-up
+    times = []
+    for d in designs:
+        t0 = time.perf_counter()
+        full_design_evaluation(d, movements_rad)
+        times.append(time.perf_counter() - t0)
+    median = statistics.median(times)
+    print(
+        f"full design evaluation (synthesis + 3 movements x 1000 samples): median "
+        f"{median * 1e3:.3f} ms over {len(times)} designs (min {min(times) * 1e3:.3f} ms); "
+        f"building and validating a Design: {t_build * 1e3:.3f} ms"
+    )
+    ok = rate_eval >= 10e6, rate_eval >= 10 * rate_ref, median < 2e-3
+    print(
+        "targets: >= 10 M poses/s {}, >= 10x reference {}, full evaluation < 2 ms {}".format(
+            *("met" if x else "MISSED" for x in ok)
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
