@@ -114,3 +114,27 @@ def test_body_preset_scales_segments(app):
     assert app.h_height.value == pytest.approx(p.height_m)
     app.h_preset.value = PRESETS["male_p50"].label
     assert app.state.design == Design.paper()
+
+
+def test_workspace_overlay_colours_and_filters(app):
+    from app import workspace as ws
+
+    app.h_ws_n.value = "10000"
+    app.h_ws_show.value = True
+    cloud = app.scene._workspace
+    assert cloud is not None and cloud.visible and len(cloud.points) == 10000
+    legend = app.h_ws_legend.content
+    assert "Arm weight carried by springs" in legend and "%" in legend
+    # points are the model's Q moved into the world frame; viser stores them as float16, whose
+    # spacing is 2^-10 m for coordinates in [1, 2) m: rounding within 1 mm
+    sample = ws.sample(app.state.design, 10000)
+    T = app.scene.T_world_base
+    np.testing.assert_allclose(cloud.points, sample.Q @ T[:3, :3].T + T[:3, 3], atol=1e-3)
+    n_wearable = int(ws.wearable(app.state.design, sample.dtheta_rad).sum())
+    app.h_ws_hide.value = True
+    assert len(app.scene._workspace.points) == n_wearable < 10000
+    app.h_ws_colour.value = "Motor effort still needed"
+    assert "N·mm" in app.h_ws_legend.content
+    app.h_ws_hide.value = False
+    app.h_ws_show.value = False
+    assert not app.scene._workspace.visible

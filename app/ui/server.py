@@ -5,6 +5,7 @@ One prototype is shared by every tab (see ``state.py``); all callbacks run under
 
 from __future__ import annotations
 
+import html
 import io
 import threading
 import time
@@ -15,7 +16,7 @@ import numpy as np
 import viser
 
 from .. import workspace as ws
-from ..actuators import load_catalogue
+from ..actuators import load_catalogue, motor_use
 from ..body import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M, PRESETS
 from ..design import Design, DesignError
 from ..model import evaluate
@@ -54,11 +55,29 @@ BODY_SLIDERS = (
     ("a4_frac", "a4/l4 · arm centre of mass", 0.2, 0.8, 0.005),
     ("a5_frac", "a5/l5 · forearm centre of mass", 0.2, 0.8, 0.005),
 )
+# Workspace colourings: label -> (unit, what it means in plain words, values per point).
 WORKSPACE_COLOURINGS = {
-    "Shoulder motor R2 torque": ("N·mm", lambda e, d, des: np.abs(e.holding[:, 2]) * 1e3),
-    "Largest motor use": ("% of rating", None),
-    "Help from springs": ("% of gravity torque", None),
-    "Motor torque still needed": ("N·mm", lambda e, d, des: ws.motor_torque_needed_nmm(e)),
+    "Arm weight carried by springs": (
+        "%",
+        "share of the gravity torque at the sprung joints R1, R4, R5 that the springs carry; "
+        "100% = the springs hold the arm alone",
+        lambda ev, cat: ws.spring_share(ev) * 100,
+    ),
+    "Motor effort still needed": (
+        "N·mm",
+        "torque the hardest-working motor (R2-R5) must still give after the springs",
+        lambda ev, cat: ws.motor_torque_needed_nmm(ev),
+    ),
+    "Busiest motor": (
+        "% of rating",
+        "the highest motor use among R2-R5, as a share of its continuous rating",
+        lambda ev, cat: motor_use(ev.balanced, cat).max(axis=1) * 100,
+    ),
+    "Shoulder motor R2 torque": (
+        "N·mm",
+        "|torque| of the R2 motor, the most loaded one",
+        lambda ev, cat: np.abs(ev.balanced[:, 2]) * 1e3,
+    ),
 }
 
 
@@ -262,7 +281,7 @@ class PrototypeApp:
             "Points", ("10000", "30000", "100000"), initial_value="30000"
         )
         self.h_ws_colour = gui.add_dropdown(
-            "Colour by", tuple(WORKSPACE_COLOURINGS), initial_value="Help from springs"
+            "Colour by", tuple(WORKSPACE_COLOURINGS), initial_value="Arm weight carried by springs"
         )
         self.h_ws_hide = gui.add_checkbox(
             "Hide poses a wearer cannot take",
@@ -381,15 +400,8 @@ class PrototypeApp:
         sample = ws.sample(design, n)
         ev = sample.evaluation
         name = self.h_ws_colour.value
-        unit, fn = WORKSPACE_COLOURINGS[name]
-        if name == "Largest motor use":
-            from ..actuators import motor_use
-
-            values = motor_use(ev.balanced, self.catalogue).max(axis=1) * 100
-        elif name == "Help from springs":
-            values = ws.spring_share(ev) * 100
-        else:
-            values = fn(ev, sample.dtheta_rad, design)
+        unit, meaning, fn = WORKSPACE_COLOURINGS[name]
+        values = fn(ev, self.catalogue)
         ok = ws.wearable(design, sample.dtheta_rad)
         lo, hi = float(np.min(values[ok])) if ok.any() else 0.0, float(np.max(values))
         colors = ramp_colors(values, lo, hi)
@@ -400,10 +412,11 @@ class PrototypeApp:
         self.scene.show_workspace(pts, colors)
         self.h_ws_legend.content = (
             f'<div data-testid="ws-legend" style="font-size:0.8em">'
-            f"<b>{name}</b> ({unit}), {len(pts)} points of the end effector Q"
+            f"<b>{name}</b> ({unit}): {html.escape(meaning)}. Each dot is one reachable "
+            f"wrist position (end effector Q), {len(pts)} dots."
             f'<div style="height:10px;background:{RAMP_CSS};border-radius:3px"></div>'
-            f'<div style="display:flex;justify-content:space-between"><span>{lo:.0f}</span>'
-            f"<span>{hi:.0f}</span></div>"
+            f'<div style="display:flex;justify-content:space-between"><span>{lo:.0f} {unit}'
+            f"</span><span>{hi:.0f} {unit}</span></div>"
             + (
                 ""
                 if self.h_ws_hide.value
