@@ -152,13 +152,14 @@ def test_mass_positions_follow_the_notes(design):
     p1, p2 = ref.mass_positions(design, th)
     np.testing.assert_allclose(kin.com_arm, p1, rtol=0, atol=POS_TOL_M)
     np.testing.assert_allclose(kin.com_forearm, p2, rtol=0, atol=POS_TOL_M)
-    # and they lie on the human arm line at the stated distances
-    np.testing.assert_allclose(np.linalg.norm(kin.com_arm - kin.S, axis=1),
-                               design.a4 * 1e-3, rtol=1e-14)  # fmt: skip
-    np.testing.assert_allclose(np.linalg.norm(kin.elbow - kin.S, axis=1),
-                               design.l4 * 1e-3, rtol=1e-14)  # fmt: skip
-    np.testing.assert_allclose(np.linalg.norm(kin.com_forearm - kin.elbow, axis=1),
-                               design.a5 * 1e-3, rtol=1e-14)  # fmt: skip
+    # and they lie on the human arm line at the stated distances (unit vectors built from
+    # rotations: lengths exact to a few ulp, so 1e-14 relative)
+    for a, b, length_mm in (
+        (kin.com_arm, kin.S, design.a4),
+        (kin.elbow, kin.S, design.l4),
+        (kin.com_forearm, kin.elbow, design.a5),
+    ):
+        np.testing.assert_allclose(np.linalg.norm(a - b, axis=1), length_mm * 1e-3, rtol=1e-14)
 
 
 def test_batch_rows_are_independent():

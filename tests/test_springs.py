@@ -90,8 +90,10 @@ def test_override_is_used_where_given():
     assert springs.synthesised_stiffness_n_per_mm(over) == synth  # synthesis ignores overrides
     dth = ref.random_increments(d, np.random.default_rng(5), 200)
     ev, ev_over = evaluate(d, dth), evaluate(over, dth)
-    np.testing.assert_allclose(ev_over.stiffness, [synth[0] * 1e3, 2500.0, synth[2] * 1e3])
-    # the R4 spring torque is proportional to k; R1 and R5 are untouched
+    # N/mm -> N/m is one multiplication: exact to an ulp
+    expected = [synth[0] * 1e3, 2500.0, synth[2] * 1e3]
+    np.testing.assert_allclose(ev_over.stiffness, expected, rtol=1e-15)
+    # the R4 spring torque is proportional to k (a few ulp: 1e-14); R1 and R5 are untouched
     np.testing.assert_allclose(ev_over.spring[:, 1], ev.spring[:, 1] * 2.5 / synth[1], rtol=1e-14)
     np.testing.assert_array_equal(ev_over.spring[:, [0, 2]], ev.spring[:, [0, 2]])
 
@@ -128,7 +130,8 @@ def test_paper_lengths_by_hand_at_the_initial_pose():
     np.testing.assert_allclose(ev.spring_length[0] * 1e3, [d1, d4, d5], rtol=1e-14)
     # force k (d - d0), positive in tension
     k = np.array(springs.stiffness_n_per_mm(d))
-    np.testing.assert_allclose(ev.spring_force[0], k * (np.array([d1, d4, d5]) - [20, 50, 35]))
+    expected_n = k * (np.array([d1, d4, d5]) - [20, 50, 35])  # N/mm * mm
+    np.testing.assert_allclose(ev.spring_force[0], expected_n, rtol=1e-13)  # d - d0 ~ 10 mm
 
 
 @pytest.mark.parametrize("design", designs(), ids=IDS)
