@@ -14,9 +14,12 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 G = 9.81  # m/s^2, as in the paper
 
@@ -164,7 +167,7 @@ class Design:
         """Read a design JSON file (mm, kg, N/mm, degrees)."""
         p = Path(path)
         try:
-            text = p.read_text(encoding="utf-8")
+            text = p.read_text(encoding="utf-8-sig")  # tolerate a spreadsheet BOM
         except OSError as exc:
             expected = f"a readable design file ({exc.strerror})"
             raise DesignError("<file>", str(p), expected) from None
@@ -229,7 +232,8 @@ def _coerce(key: str, value: Any) -> Any:
 
 
 def _number(key: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    # numbers.Real admits numpy scalars (np.float32, np.int64) from scripts; bool is refused
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise DesignError(key, value, f"a number ({UNITS.get(key.split('[')[0], '')})")
     return float(value)
 

@@ -278,3 +278,13 @@ def test_missing_file_is_refused(tmp_path):
     assert info.value.key == "<file>"
     assert str(path) in str(info.value)
     assert "readable design file" in str(info.value)
+
+
+def test_numpy_scalars_are_numbers_and_a_bom_is_tolerated(tmp_path):
+    import numpy as np
+
+    d = Design.paper().replace(l4=np.float32(300.5), m1=np.int64(2))
+    assert d.l4 == 300.5 and d.m1 == 2.0 and isinstance(d.l4, float)
+    f = tmp_path / "bom.json"
+    f.write_bytes(b"\xef\xbb\xbf" + b'{"l5": 230}')
+    assert Design.load(f).l5 == 230.0
