@@ -24,7 +24,7 @@ from ..movements import TrajectoryError, parse_trajectory_csv
 from . import readouts
 from .playback import Player
 from .scene import RAMP_CSS, Scene, ramp_colors
-from .state import GEOMETRY_FIELDS, PrototypeState
+from .state import PrototypeState
 from .tools import DesignTools
 
 JOINT_LABELS = {j: f"{j} · {w}" for j, w in readouts.JOINT_WORDS.items()}
@@ -195,10 +195,7 @@ class PrototypeApp:
             if self._syncing:
                 return
             value = float(event.target.value)
-            self._apply(
-                lambda s: s.with_design_values(section, **{key: value}),
-                geometry=key in GEOMETRY_FIELDS,
-            )
+            self._apply(lambda s: s.with_design_values(section, **{key: value}))
 
         return cb
 
@@ -235,9 +232,7 @@ class PrototypeApp:
                 if self._syncing or self.h_preset.value not in labels:
                     return
                 p = labels[self.h_preset.value]
-                self._apply(
-                    lambda s: s.with_body(p.body_mass_kg, p.height_m), geometry=True, sync="all"
-                )
+                self._apply(lambda s: s.with_body(p.body_mass_kg, p.height_m), sync="all")
 
             self.h_mass = gui.add_slider(
                 "Body mass, kg",
@@ -272,7 +267,7 @@ class PrototypeApp:
         if self._syncing:
             return
         mass, height = float(self.h_mass.value), float(self.h_height.value)
-        self._apply(lambda s: s.with_body(mass, height), geometry=True, sync="all")
+        self._apply(lambda s: s.with_body(mass, height), sync="all")
 
     def _build_workspace(self) -> None:
         gui = self.server.gui
@@ -317,7 +312,7 @@ class PrototypeApp:
         with self.lock:
             fn()
 
-    def _apply(self, change, geometry: bool = False, sync: str | None = None) -> None:
+    def _apply(self, change, sync: str | None = None) -> None:
         """Apply ``change`` (state -> state) under the lock and redraw what depends on it."""
         t0 = time.perf_counter()
         with self.lock:
@@ -325,7 +320,7 @@ class PrototypeApp:
             new = change(old)
             self.state = new
             design_changed = new.design != old.design
-            if geometry and _geometry_key(new) != _geometry_key(old):
+            if _geometry_key(new) != _geometry_key(old):  # meshes follow the lengths
                 self.scene.load_robot(new.design, new.height_m)
             if sync is not None or design_changed:
                 self._sync_controls(joints_only=sync == "joints" and not design_changed)
@@ -442,17 +437,7 @@ class PrototypeApp:
         except DesignError as exc:
             self._files_message(f"{f.name}: {exc}. Nothing was changed.")
             return
-        with self.lock:
-            geometry = _geometry_key(self.state) != (
-                design.l1,
-                design.r1,
-                design.r2,
-                design.r3,
-                design.l4,
-                design.l5,
-                self.state.height_m,
-            )
-        self._apply(lambda s: s.with_design(design), geometry=geometry, sync="all")
+        self._apply(lambda s: s.with_design(design), sync="all")
         self._files_message(None, ok=f"Loaded design {f.name}.")
 
     def _files_message(self, error: str | None, ok: str = "") -> None:

@@ -17,9 +17,6 @@ from ..body import PAPER_BODY_MASS_KG, PAPER_HEIGHT_M, segments_for_body
 from ..design import Design, DesignError
 from ..model import Evaluation, evaluate
 
-# Fields whose change moves meshes (the URDF must be regenerated), vs. model-only fields.
-GEOMETRY_FIELDS = frozenset({"l1", "r1", "r2", "r3", "l4", "l5"})
-
 
 @dataclass(frozen=True)
 class PrototypeState:
