@@ -138,3 +138,27 @@ def test_workspace_overlay_colours_and_filters(app):
     app.h_ws_hide.value = False
     app.h_ws_show.value = False
     assert not app.scene._workspace.visible
+
+
+def test_playing_mov3_ends_at_its_end_pose_and_switching_does_not_stall(app):
+    import time
+
+    from app.movements import TABLE3_DEG
+
+    app.player.h_select.value = "Mov 1"
+    app.player.play()
+    time.sleep(0.3)
+    t0 = time.perf_counter()
+    app.player.h_select.value = "Mov 3"  # while playing: must not wait for the thread
+    assert time.perf_counter() - t0 < 1.0
+    assert not app.player.playing
+    app.player._index = len(app.player.movement) - 40  # near the end: 40 samples = 0.2 s
+    app.player.play()
+    deadline = time.time() + 10
+    while app.player.playing and time.time() < deadline:
+        time.sleep(0.05)
+    assert app.state.dtheta_deg == pytest.approx(TABLE3_DEG["mov3"], abs=1e-9)
+    ev = evaluate(app.state.design, np.radians(TABLE3_DEG["mov3"]))
+    assert _holding_nmm(app, "R2") == pytest.approx(ev.holding[0, 2] * 1e3, abs=0.5)
+    app.h_joints[0].value = 0.0
+    app._apply(lambda s: s.reset_pose(), sync="all")

@@ -179,8 +179,11 @@ class Player:
 
     # ---- playback thread ------------------------------------------------------------------
     def play(self) -> None:
-        if self._thread is not None and self._thread.is_alive():
-            return
+        th = self._thread
+        if th is not None and th.is_alive():
+            if not self._stop.is_set():
+                return  # already playing
+            th.join(timeout=2.0)  # a paused thread finishing its last frame
         if self._index >= len(self.movement) - 1:
             self._index = 0
         self._stop.clear()
@@ -188,17 +191,20 @@ class Player:
         self._thread.start()
 
     def pause(self) -> None:
+        """Stop playback. Never waits: callers may hold the app lock the thread needs; the
+        thread checks the stop flag under that lock before every frame."""
         self._stop.set()
+
+    def stop(self) -> None:
+        """Stop playback and wait for the thread (for shutdown; do not hold the app lock)."""
+        self.pause()
         th = self._thread
         if th is not None and th is not threading.current_thread():
             th.join(timeout=2.0)
-        self._thread = None
-
-    stop = pause
 
     @property
     def playing(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
+        return self._thread is not None and self._thread.is_alive() and not self._stop.is_set()
 
     def _run(self) -> None:
         t_mov = self.movement.t_s
