@@ -224,6 +224,40 @@ def cmd_serve(args: argparse.Namespace) -> None:
     serve(_design(args.design), host=args.host, port=args.port)
 
 
+# ---- screenshot ------------------------------------------------------------------------------
+def cmd_screenshot(args: argparse.Namespace) -> None:
+    from .screenshot import ScreenshotError, Shot, render
+
+    design = _design(args.design)
+    if args.dtheta is not None:
+        _check_range(design, np.asarray(args.dtheta, dtype=float))
+    settings = []
+    for item in args.set or ():
+        key, sep, value = item.partition("=")
+        try:
+            number = float(value) if sep else None
+        except ValueError:
+            number = None
+        if number is None:
+            raise CliError(f"--set {item!r} is invalid: expected FIELD=NUMBER, e.g. d01=150")
+        settings.append((key.strip(), number))
+    shot = Shot(
+        dtheta_deg=args.dtheta,
+        view=args.view,
+        workspace=args.workspace,
+        tab=args.tab or ("Movements" if args.time is not None else "Pose"),
+        movement_time_s=args.time,
+        settings=tuple(settings),
+        width=args.width,
+        height=args.height,
+    )
+    try:
+        out = render(Path(args.out), design, shot)
+    except ScreenshotError as exc:
+        raise CliError(str(exc)) from exc
+    print(f"wrote {out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m app",
@@ -286,6 +320,34 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", required=True, metavar="DIR", help="output folder")
     sp.add_argument("--height", type=float, default=1.8, help="mannequin height, m (default 1.8)")
     sp.set_defaults(func=cmd_urdf)
+
+    sp = with_design(sub.add_parser("screenshot", help="render the browser app to a PNG"))
+    sp.add_argument("--out", required=True, metavar="FILE.png", help="PNG to write")
+    sp.add_argument(
+        "--dtheta",
+        nargs=6,
+        type=float,
+        metavar=("D0", "D1", "D2", "D3", "D4", "D5"),
+        help="joint increments in degrees from the initial pose",
+    )
+    sp.add_argument(
+        "--view", choices=("front", "side", "top"), help="camera (default: the app's own view)"
+    )
+    sp.add_argument("--workspace", action="store_true", help="show the workspace cloud")
+    sp.add_argument(
+        "--tab", metavar="NAME", help="panel tab to open (default Pose; Movements with --time)"
+    )
+    sp.add_argument("--time", type=float, metavar="S", help="Mov 3 at this time, s (0..5)")
+    sp.add_argument(
+        "--set",
+        action="append",
+        metavar="FIELD=VALUE",
+        help="move a spring/body slider, e.g. d01=150 (repeatable; invalid values show the app's "
+        "message)",
+    )
+    sp.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
+    sp.add_argument("--height", type=int, default=800, help="pixels (default 800)")
+    sp.set_defaults(func=cmd_screenshot)
     return p
 
 
