@@ -130,6 +130,12 @@ class Player:
             bal = self.ev.balanced[idx, j] * 1e3
             marker = now.copy()
             marker[k] = bal[k]
+            # uPlot's autoscale turns NaN (the marker's gaps) into an empty chart: fix the range.
+            lo, hi = float(min(hold.min(), bal.min())), float(max(hold.max(), bal.max()))
+            pad = max(0.05 * (hi - lo), 1.0)
+            scales = {"x": {"time": False}, "y": {"auto": False, "range": (lo - pad, hi + pad)}}
+            if h.scales != scales:
+                h.scales = scales
             if j in (2, 3):
                 h.data = (t, hold, marker)
             else:
