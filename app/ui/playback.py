@@ -76,6 +76,7 @@ class Player:
                     series=series,
                     title=f"R{j} torque over time",
                     scales={"x": {"time": False}},
+                    axes=({}, {"size": 60}),  # room for "-6,000": the default clips the sign
                     aspect=2.2,
                     legend={"show": True},
                 )
