@@ -7,7 +7,7 @@
 - ``exo``: a page on that server once the app's ready signal is set, wrapped in ``ExoPage``
   (fill a control by its label, read the readouts as numbers). Its 3D view is shrunk to a few
   pixels: these tests read the panel, and software WebGL spends 0.3-0.5 s per changed frame at
-  full size; the scene itself is checked by the screenshot tests.
+  full size. ``scene_exo``: the same with the full 3D view drawn, for the screenshot tests.
 """
 
 from __future__ import annotations
@@ -51,6 +51,19 @@ def exo(browser, proto):
 
     url = f"http://127.0.0.1:{proto.server.get_port()}"
     page = open_app(browser, url, *VIEWPORT, scene=False)
+    try:
+        yield ExoPage(page)
+    finally:
+        page.close()
+
+
+@pytest.fixture
+def scene_exo(browser, proto):
+    """Like ``exo``, with the full 3D view drawn (for screenshots)."""
+    from exo_page import ExoPage
+
+    url = f"http://127.0.0.1:{proto.server.get_port()}"
+    page = open_app(browser, url, *VIEWPORT, scene=True)
     try:
         yield ExoPage(page)
     finally:
