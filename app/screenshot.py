@@ -243,7 +243,7 @@ VIEWS = {
     # the app's default: the wearer's right side from the front, slightly above
     "front": View((2.6, -0.55, 0.35)),
     "side": View((0.05, -2.6, 0.3)),  # from the wearer's right, where the device is
-    "top": View((0.35, -0.1, 2.7)),  # from above, slightly in front (z is up)
+    "top": View((0.3, 0.0, 2.7)),  # from above, slightly in front: the chest at the bottom
 }
 
 
@@ -334,7 +334,7 @@ def _scroll_to_focus(page: Page, shot: Shot) -> None:
         if loc.count():
             loc.first.scroll_into_view_if_needed()
             return
-    if shot.tab == "Movements":
-        page.get_by_text("Time, s", exact=True).first.evaluate(
+    if shot.tab == "Movements":  # the movement's controls at the top, then the charts
+        page.get_by_text("Movement", exact=True).first.evaluate(
             "e => e.scrollIntoView({block: 'start'})"
         )
