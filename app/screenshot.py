@@ -277,7 +277,6 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
     """Start the app, show ``shot``, write the PNG to ``out``, stop everything."""
     from .ui.server import serve
 
-    require_chromium()
     if not (200 <= shot.width <= 4000 and 200 <= shot.height <= 4000):
         raise ScreenshotError(
             f"--width {shot.width} --height {shot.height}: expected 200..4000 pixels each"
@@ -285,6 +284,11 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
     out = Path(out)
     if out.suffix.lower() != ".png":
         raise ScreenshotError(f"--out {out} must end in .png")
+    if shot.view is not None and shot.view not in VIEWS:
+        raise ScreenshotError(
+            f"--view {shot.view!r} is unknown: expected one of {', '.join(VIEWS)}"
+        )
+    require_chromium()
     out.parent.mkdir(parents=True, exist_ok=True)
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the URL is not for users
         server, app = serve(design, host="127.0.0.1", port=0, block=False)
