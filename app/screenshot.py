@@ -142,8 +142,12 @@ def open_app(
     height: int = 800,
     timeout_s: float = 60.0,
     scene: bool = True,
+    fixed_dpr: bool = True,
 ) -> Page:
     """A new page on ``url`` at a fixed viewport, once the app is ready and the scene drawn.
+
+    ``fixed_dpr`` pins viser's render resolution (``?fixedDpr=1``): by default viser lowers it
+    when frames are slow, so a picture would depend on how busy the machine was.
 
     With ``scene=False`` the 3D view is shrunk to a few pixels and not waited for: software
     WebGL spends 0.3-0.5 s of the page's main thread per changed frame at 1280x800, which tests
@@ -153,6 +157,8 @@ def open_app(
     page.add_init_script(CLOSE_SOFTWARE_NOTICE_JS)
     if not scene:
         page.add_init_script(SMALL_SCENE_JS)
+    if fixed_dpr:
+        url = url + ("&" if "?" in url else "?") + "fixedDpr=1"
     page.goto(url, timeout=timeout_s * 1e3)
     wait_ready(page, timeout_s)
     if scene:
@@ -211,6 +217,15 @@ def settled_screenshot(page: Page, tries: int = 40, **kwargs) -> bytes:
     """A screenshot once two consecutive frames are identical (animations, late meshes and the
     closing notice have finished). Keyword arguments go to ``page.screenshot``."""
     page.mouse.move(0, 0)  # no hover highlight on the panel
+    # The panel's scrollbar fades in for a second whenever its content changes height: hide it,
+    # or a picture depends on when it was taken.
+    page.evaluate(
+        """() => { if (document.getElementById('exo-no-scrollbars')) return;
+        const s = document.createElement('style'); s.id = 'exo-no-scrollbars';
+        s.textContent = '.mantine-ScrollArea-scrollbar, .mantine-ScrollArea-corner '
+          + '{ visibility: hidden !important; }';
+        document.head.appendChild(s); }"""
+    )
     page.evaluate("() => document.activeElement && document.activeElement.blur()")
     page.wait_for_function(
         "() => ![...document.querySelectorAll('.mantine-Notification-root')]"

@@ -259,7 +259,8 @@ def main(argv: list[str] | None = None) -> None:
         for scene in (True, False):
             server, app = start_app(design)
             url = f"http://127.0.0.1:{server.get_port()}"
-            page = open_app(browser, url, 1280, 800, scene=scene)
+            # viser's own adaptive render resolution, as a user gets it
+            page = open_app(browser, url, 1280, 800, scene=scene, fixed_dpr=False)
             bench_end_to_end(page, 5)  # warm-up: first frames compile shaders
             dom, painted = bench_end_to_end(page, args.changes)
             what = "full 3D view" if scene else "3D view shrunk to 48x32 px"

@@ -7,10 +7,13 @@ different layout still changes tens of thousands of pixels.
 A pixel "differs" when any channel changes by more than ``PIXEL_THRESHOLD`` (0-255); a view
 fails when more than ``MAX_DIFF_FRACTION`` of its pixels differ.
 
-Measured on this 2-core machine (Debian Chromium 156, SwiftShader), 5 runs of each of the four
-views, each on a fresh server and page, compared pairwise and with the references:
-- noise: at most 0.0074% of half-resolution pixels differ at all, the largest channel change
-  is 5/255, and none is over the threshold (full resolution: 22/255 at most, 0.0008%);
+Measured on this 2-core machine (Debian Chromium 156, SwiftShader), 5-6 runs of each of the
+four views, each on a fresh server and page, compared pairwise and with the references, idle
+and with a second process keeping one core busy:
+- noise: at most 0.027% of half-resolution pixels differ at all, the largest channel change
+  is 5/255, and none is over the threshold (full resolution: 22/255 at most, 0.0002% over 8).
+  This needs viser's render resolution pinned (``?fixedDpr=1``, see ``open_app``): left
+  adaptive, a busy machine drew the 30k-point workspace at a lower resolution, 2.4% off;
 - real changes to the initial view: camera moved 5 cm 2.2%, field of view 45 -> 47 deg 4.4%,
   R4 turned by 2 deg 0.52%; a spring drawn green instead of red only 0.02% (thin lines: the
   readout tests, not the pictures, check such details).
