@@ -107,6 +107,21 @@ class ExoPage:
         for label, v in zip(JOINT_LABELS, dtheta_deg, strict=True):
             self.fill(label, v)
 
+    def wait_number_at_least(self, label: str, minimum: float, timeout_s: float = 30.0) -> None:
+        """Wait until the number box labelled ``label`` shows a value >= ``minimum``."""
+        self.page.wait_for_function(
+            """([label, minimum]) => {
+              const l = [...document.querySelectorAll('label')]
+                .find(e => e.textContent.trim() === label);
+              const box = l && l.closest('.mantine-Flex-root')
+                .querySelector('input.mantine-NumberInput-input');
+              return !!box && parseFloat(box.value) >= minimum;
+            }""",
+            arg=[label, minimum],
+            timeout=timeout_s * 1e3,
+            polling=50,
+        )
+
     def revision(self) -> int:
         return revision(self.page)
 

@@ -148,11 +148,7 @@ def test_playing_mov3_ends_at_its_end_pose_with_its_torques(exo):
     assert time_box.input_value() == "0"
     exo.page.get_by_role("button", name="Play", exact=True).click()
     t_end = float(mov3.t_s[-1])
-    exo.page.wait_for_function(
-        "([e, t]) => parseFloat(e.value) >= t",
-        arg=[time_box.element_handle(), t_end],
-        timeout=(t_end + 30) * 1e3,
-    )
+    exo.wait_number_at_least("Time, s", t_end, timeout_s=t_end + 30)
     exo.wait_torques(expected_torques_nmm(PAPER, end))
     # the maxima beside the charts are those of the whole movement
     ev = evaluate(PAPER, mov3.dtheta_rad)
