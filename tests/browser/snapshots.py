@@ -1,7 +1,7 @@
 """Screenshot comparison with a tolerance that survives software-rendering noise.
 
 Images are compared at half resolution (2x2 box average): that halves the reference files and
-averages away single-pixel anti-aliasing flicker, while a moved camera, a changed colour or a
+averages away single-pixel anti-aliasing flicker, while a moved camera, another pose or a
 different layout still changes tens of thousands of pixels.
 
 A pixel "differs" when any channel changes by more than ``PIXEL_THRESHOLD`` (0-255); a view
