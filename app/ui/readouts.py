@@ -104,6 +104,11 @@ def spring_table(ev: Evaluation, row: int = 0) -> str:
             f'<td data-testid="force-{j}">{abs(f[n]):.1f} N {state}</td></tr>'
         )
     out.append("</table>")
+    out.append(
+        '<p class="exo-note">In the scene each spring is a line from its anchor to the link: '
+        '<span style="color:#e03131">red</span> = stretched (pulling), '
+        '<span style="color:#228be6">blue</span> = compressed, grey = at rest.</p>'
+    )
     return "".join(out)
 
 
@@ -129,7 +134,7 @@ def error_html(text: str | None, testid: str) -> str:
 
 def status_html(ready: bool, revision: int, note: str = "") -> str:
     """The ready signal tests wait for: data-ready="1" once the scene has been sent."""
-    text = "Ready" if ready else "Loading…"
+    text = "Live: the readouts follow every change" if ready else "Loading…"
     return (
         f'<div data-testid="status" data-ready="{int(ready)}" data-revision="{revision}" '
         f'style="font-size:0.75em;opacity:0.75">{text}{(" · " + html.escape(note)) if note else ""}'

@@ -62,6 +62,9 @@ class Scene:
         self.T_world_base = np.eye(4)
         self._workspace: viser.PointCloudHandle | None = None
         server.scene.set_up_direction("+z")
+        # Shadows cost most of a software-rendered frame (headless Chromium, laptops without a
+        # GPU) and add little to a static pose: off.
+        server.scene.configure_default_lights(cast_shadow=False)
         server.scene.add_grid(
             "/floor",
             width=3.0,
@@ -76,7 +79,7 @@ class Scene:
             "/springs",
             points=np.zeros((3, 2, 3), dtype=np.float32),
             colors=np.full((3, 2, 3), 170, dtype=np.uint8),
-            thickness=0.006,
+            thickness=0.01,
         )
 
     def load_robot(self, design: Design, height_m: float) -> None:

@@ -273,7 +273,7 @@ class PrototypeApp:
         gui = self.server.gui
         self.h_ws_show = gui.add_checkbox("Show workspace (Fig. 9)", initial_value=False)
         self.h_ws_n = gui.add_dropdown(
-            "Points", ("10000", "30000", "100000"), initial_value="30000"
+            "Points", ("10000", "30000", "100000"), initial_value="10000"
         )
         self.h_ws_colour = gui.add_dropdown(
             "Colour by", tuple(WORKSPACE_COLOURINGS), initial_value="Arm weight carried by springs"
