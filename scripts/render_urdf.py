@@ -23,20 +23,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from app.design import Design  # noqa: E402
+from app.screenshot import CHROMIUM, CHROMIUM_ARGS  # noqa: E402
 from app.urdf import ACTUATED_JOINTS, write_urdf_folder  # noqa: E402
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-]
 POSES_DEG = {
     "initial": (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     "mov3": (0.0, -15.0, -5.0, 15.0, -45.0, -100.0),  # Table 3, Mov 3 end pose
@@ -127,7 +116,7 @@ def main(
     views = dict(VIEWS, **(EXTRA_VIEWS if extra_views else {}))
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=list(CHROMIUM_ARGS))
             page = browser.new_page(viewport={"width": width, "height": height})
             page.goto(f"http://127.0.0.1:{server.get_port()}")
             _wait_for_scene(page)
