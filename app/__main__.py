@@ -258,6 +258,16 @@ def cmd_screenshot(args: argparse.Namespace) -> None:
     print(f"wrote {out}")
 
 
+def _add_dtheta(parser) -> None:
+    parser.add_argument(
+        "--dtheta",
+        nargs=6,
+        type=float,
+        metavar=("D0", "D1", "D2", "D3", "D4", "D5"),
+        help="joint increments in degrees from the initial pose",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m app",
@@ -280,13 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = with_design(sub.add_parser("torques", help="torques at poses (degrees in, N*mm out)"))
     g = sp.add_mutually_exclusive_group(required=True)
-    g.add_argument(
-        "--dtheta",
-        nargs=6,
-        type=float,
-        metavar=("D0", "D1", "D2", "D3", "D4", "D5"),
-        help="joint increments in degrees from the initial pose",
-    )
+    _add_dtheta(g)
     g.add_argument("--trajectory", metavar="FILE.csv", help="CSV with dtheta0..dtheta5 (deg), t")
     o = sp.add_mutually_exclusive_group()
     o.add_argument("--json", action="store_true", help="machine-readable output")
@@ -323,13 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = with_design(sub.add_parser("screenshot", help="render the browser app to a PNG"))
     sp.add_argument("--out", required=True, metavar="FILE.png", help="PNG to write")
-    sp.add_argument(
-        "--dtheta",
-        nargs=6,
-        type=float,
-        metavar=("D0", "D1", "D2", "D3", "D4", "D5"),
-        help="joint increments in degrees from the initial pose",
-    )
+    _add_dtheta(sp)
     sp.add_argument(
         "--view", choices=("front", "side", "top"), help="camera (default: the app's own view)"
     )
