@@ -12,7 +12,7 @@ import viser
 
 from ..model import Evaluation, evaluate
 from ..movements import Movement, paper_movements
-from ..report import PAPER_MAXIMA_NMM, evaluate_movements, paper_figures, torques_csv
+from ..report import PAPER_MAXIMA_NMM, paper_figures, torques_csv
 
 if TYPE_CHECKING:
     from .server import PrototypeApp
@@ -102,7 +102,7 @@ class Player:
         self.ev: Evaluation = evaluate(design, self.movement.dtheta_rad)
         n = len(self.movement)
         self._plot_idx = np.unique(np.linspace(0, n - 1, min(n, PLOT_POINTS)).round().astype(int))
-        paper = evaluate_movements(design)  # the three paper movements, for the paper's figures
+        paper = self.app.paper_evaluations()  # Mov 1-3, for the paper's figures
         self.h_maxima.content = _maxima_html(self.ev, paper, self.name)
         self._draw_plots()
 

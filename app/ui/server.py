@@ -21,6 +21,7 @@ from ..body import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M, PRESETS
 from ..design import Design, DesignError
 from ..model import evaluate
 from ..movements import TrajectoryError, parse_trajectory_csv
+from ..report import evaluate_movements
 from . import readouts
 from .playback import Player
 from .scene import RAMP_CSS, Scene, ramp_colors
@@ -99,6 +100,7 @@ class PrototypeApp:
             brand_color=(25, 113, 194),
         )
         self._syncing_time = False  # True while playback moves the time slider
+        self._paper_cache: tuple | None = None  # (design, Mov 1-3 evaluations)
         self.scene = Scene(server)
         self._build_gui()
         with self.lock:
@@ -331,6 +333,14 @@ class PrototypeApp:
                 if self.h_ws_show.value:
                     self._refresh_workspace()
         self.last_update_ms = (time.perf_counter() - t0) * 1e3
+
+    def paper_evaluations(self) -> dict:
+        """Mov 1-3 evaluated for the current design; computed once per design, shared by the
+        movement maxima and the motor sizing."""
+        design = self.state.design
+        if self._paper_cache is None or self._paper_cache[0] != design:
+            self._paper_cache = (design, evaluate_movements(design))
+        return self._paper_cache[1]
 
     def _sync_controls(self, joints_only: bool = False) -> None:
         """Set controls to the state (without re-entering the callbacks)."""

@@ -174,9 +174,8 @@ class DesignTools:
 
     # ---- sizing ---------------------------------------------------------------------------
     def refresh_sizing(self) -> None:
-        design = self.app.state.design
-        ev = evaluate(design, task_poses(design, "movements"))
-        sizes = size_motors(ev.balanced)
+        balanced = np.vstack([ev.balanced for ev in self.app.paper_evaluations().values()])
+        sizes = size_motors(balanced)
         cat = self.app.catalogue
         rows = "".join(
             f"<tr><td class='l'><b>{j}</b></td><td>{m.peak_nm * 1e3:.0f}</td>"
