@@ -45,26 +45,24 @@ def proto() -> Iterator[PrototypeApp]:
         app.scene.close()
 
 
-@pytest.fixture
-def exo(browser, proto):
+def _exo_page(browser, proto, scene: bool):
     from exo_page import ExoPage
 
     url = f"http://127.0.0.1:{proto.server.get_port()}"
-    page = open_app(browser, url, *VIEWPORT, scene=False)
+    page = open_app(browser, url, *VIEWPORT, scene=scene)
     try:
         yield ExoPage(page)
     finally:
         page.close()
+
+
+@pytest.fixture
+def exo(browser, proto):
+    """The app in a page whose 3D view is shrunk (fast readout tests)."""
+    yield from _exo_page(browser, proto, scene=False)
 
 
 @pytest.fixture
 def scene_exo(browser, proto):
     """Like ``exo``, with the full 3D view drawn (for screenshots)."""
-    from exo_page import ExoPage
-
-    url = f"http://127.0.0.1:{proto.server.get_port()}"
-    page = open_app(browser, url, *VIEWPORT, scene=True)
-    try:
-        yield ExoPage(page)
-    finally:
-        page.close()
+    yield from _exo_page(browser, proto, scene=True)
