@@ -21,7 +21,7 @@ studies' candidate checks, the optimisers) reads the geometry from here.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -69,8 +69,10 @@ def range_angles_rad(joint: str, lo_rad: float, hi_rad: float, grid: int = RANGE
     return np.sort(np.concatenate([np.linspace(lo_rad, hi_rad, grid), extremes]))
 
 
+@lru_cache(maxsize=256)
 def arm_cos_extremes(joint: str, lo_rad: float, hi_rad: float) -> tuple[float, float]:
-    """(min, max) of arm_cos over [lo, hi]: exact (the grid contains the extreme angles)."""
+    """(min, max) of arm_cos over [lo, hi]: exact (the grid contains the extreme angles).
+    Remembered per range: the optimisers ask for the same joint range thousands of times."""
     values = arm_cos(joint, range_angles_rad(joint, lo_rad, hi_rad))
     return float(values.min()), float(values.max())
 

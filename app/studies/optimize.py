@@ -29,8 +29,7 @@ from app.model.springs import installation, torques_from_sincos
 from app.model.statics import holding_torques
 from app.springs.geometry import SpringInstallation
 from app.springs.synthesis import free_length_limit_mm  # Eq. 8, homogeneous: here in m
-
-OBJECTIVES = ("max", "rms")
+from app.studies.line_fit import OBJECTIVES, fit_rows
 
 
 @dataclass(frozen=True)
@@ -81,33 +80,14 @@ class OptimisationResult:
 
 
 def _best_k(hold: np.ndarray, g: np.ndarray, objective: str) -> tuple[float, float]:
-    """k >= 0 (N/m) minimising the objective of hold - k g, and that objective (N*m)."""
-    if objective == "rms":
-        gg = float(g @ g)
-        k = max(0.0, float(hold @ g) / gg) if gg > 0 else 0.0
-        r = hold - k * g
-        return k, float(np.sqrt(np.mean(r * r)))
-    # worst case: f(k) = max |hold - k g| is convex; bracket then golden-section search
+    """k >= 0 (N/m) minimising the objective of hold - k g, and that objective (N*m): the
+    1-D fit of app.studies.line_fit (worst case: k within 4 max|hold| / max|g|)."""
     gmax = float(np.max(np.abs(g)))
     if gmax == 0:
-        return 0.0, float(np.max(np.abs(hold)))
-    lo, hi = 0.0, 4.0 * float(np.max(np.abs(hold))) / gmax
-    inv_phi = (np.sqrt(5.0) - 1.0) / 2.0
-    a = hi - inv_phi * (hi - lo)
-    b = lo + inv_phi * (hi - lo)
-    fa = float(np.max(np.abs(hold - a * g)))
-    fb = float(np.max(np.abs(hold - b * g)))
-    for _ in range(60):
-        if fa < fb:
-            hi, b, fb = b, a, fa
-            a = hi - inv_phi * (hi - lo)
-            fa = float(np.max(np.abs(hold - a * g)))
-        else:
-            lo, a, fa = a, b, fb
-            b = lo + inv_phi * (hi - lo)
-            fb = float(np.max(np.abs(hold - b * g)))
-    k = 0.5 * (lo + hi)
-    return k, float(np.max(np.abs(hold - k * g)))
+        return 0.0, objective_value(hold, objective)
+    hi = np.inf if objective == "rms" else 4.0 * float(np.max(np.abs(hold))) / gmax
+    k, value = fit_rows(hold[None], g[None], np.zeros(1), np.array([hi]), objective)
+    return float(k[0]), float(value[0])
 
 
 def _score(

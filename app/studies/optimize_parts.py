@@ -9,10 +9,10 @@ Why it is a direct evaluation: for fixed (b, c) and a part, the spring torque is
 k u(t) + e v(t) with u = b c dcos/dth, v = -b c (dcos/dth) / d (cos: of the arms' angle), and
 e = k d0 = k (L_c + L0) - F0 is affine in the cable length L_c. The span conditions give an
 interval of L_c, so the best cable is a 1-D convex problem per part, solved for all parts at
-once (RMS: least squares, clipped; worst case: golden section, after ordering the parts by the
-RMS value, a lower bound of the worst case, so that most parts are never evaluated). (b, c) is
-searched on a grid, then refined by Nelder-Mead with the part fixed and the best part chosen
-again at the refined point.
+once by app.studies.line_fit (RMS: least squares, clipped; worst case: cutting planes), after
+ordering the parts by the RMS value, a lower bound of the worst case, so that most parts are
+never evaluated. (b, c) is searched on a grid, then refined by Nelder-Mead with the part fixed
+and the best part chosen again at the refined point.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ from app.springs.parts import (
     SpringPart,
 )
 from app.springs.rules import InstallRules
+from app.studies.line_fit import fit_rows
 from app.studies.optimize import Bounds, _nelder_mead, checked_tasks, objective_value
 from app.studies.optimize_tuning import Sensitivity, tolerance_sensitivity, tuned_worst
 
@@ -57,8 +58,7 @@ __all__ = [
 MODES = ("tuned", "untuned", "nominal")
 
 SEARCH_POSES = 300  # task poses used while searching (every n-th); the result uses them all
-GOLDEN_STEPS = 32
-CHUNK = 32
+CHUNK = 8  # parts evaluated at a time, best lower bound first (measured best of 2-64)
 SEEDS = 3  # distinct parts refined from the grid
 TUNED_PENALTY = 10.0  # N*mm of tuned worst case per N*mm the listed part exceeds its cap
 
@@ -174,7 +174,9 @@ class _Joint:
     def cable_interval(self, b: float, c: float, idx=slice(None)):
         """(lo, hi) of the design's adjuster setting, mm: the span interval within the rules'
         setting range (the adjuster's length less its travel at both ends)."""
-        lo, hi = self.span_interval(b, c, idx)
+        return self._within_setting(*self.span_interval(b, c, idx))
+
+    def _within_setting(self, lo, hi):
         return np.maximum(lo, self.setting[0]), np.minimum(hi, self.setting[1])
 
     def tuned(self, sel, h, u, v, setting=None):
@@ -237,13 +239,14 @@ class _Joint:
         idx = np.arange(len(p.k)) if idx is None else np.asarray(idx)
         value = np.full(idx.size, np.inf)
         cable = np.full(idx.size, np.nan)
-        lo, hi = self.cable_interval(b, c, idx)
+        span = self.span_interval(b, c, idx)
+        lo, hi = self._within_setting(*span)
         ok = np.flatnonzero(lo <= hi)
         if ok.size == 0:
             return value, cable
         sel = idx[ok]
         if self.mode == "tuned":  # the adjuster's y ranges over the span, not the setting range
-            lo, hi = self.span_interval(b, c, idx)
+            lo, hi = span
         h, u, v = self.terms(b, c, rows)
         n = h.size
         hh, hu, hv, uu, uv, vv = h @ h, h @ u, h @ v, u @ u, u @ v, v @ v
@@ -280,37 +283,10 @@ class _Joint:
                 cab[chunk], vals[chunk] = self.tuned(sel[chunk], h, u, v)
             else:
                 a, bb = self.residual_terms(sel[chunk], h, u, v)
-                cab[chunk], vals[chunk] = _golden(a, bb, lo[ok][chunk], hi[ok][chunk], objective)
+                cab[chunk], vals[chunk] = fit_rows(a, bb, lo[ok][chunk], hi[ok][chunk], objective)
             best = min(best, float(vals[chunk].min()))
         value[ok], cable[ok] = vals, cab
         return value, cable
-
-
-def _golden(a, bb, lo, hi, objective):
-    """min over x in [lo, hi] of the worst over corners of objective(a - x bb), per part (a, bb:
-    (parts, corners, poses); convex in x): golden section."""
-    inv_phi = (np.sqrt(5.0) - 1.0) / 2.0
-
-    def f(x):
-        return objective_value(a - x[:, None, None] * bb, objective, axis=-1).max(axis=-1)
-
-    x1 = hi - inv_phi * (hi - lo)
-    x2 = lo + inv_phi * (hi - lo)
-    f1, f2 = f(x1), f(x2)
-    for _ in range(GOLDEN_STEPS):
-        left = f1 < f2  # the minimum is in [lo, x2]
-        hi = np.where(left, x2, hi)
-        lo = np.where(left, lo, x1)
-        new = np.where(left, hi - inv_phi * (hi - lo), lo + inv_phi * (hi - lo))
-        fn = f(new)
-        x1, x2, f1, f2 = (
-            np.where(left, new, x2),
-            np.where(left, x1, new),
-            np.where(left, fn, f2),
-            np.where(left, f1, fn),
-        )
-    x = 0.5 * (lo + hi)
-    return x, f(x)
 
 
 def _seeds(j: _Joint, box: np.ndarray, objective: str, rows, grid: int) -> list[tuple]:

@@ -12,7 +12,7 @@ the worst over the corners is reported before tuning (the design's setting) and 
 With the setting x and the delivered part (rate fk k, initial tension ft F0, free length
 L0 + delta) the tension is ft F0 + fk k (d - x - L0 - delta) where taut (0 where slack: the one
 rule of app.springs.geometry), so for a fixed corner the balanced torque is affine in x where
-taut and its peak is convex: golden section finds the tuned setting.
+taut and its peak is convex: app.studies.line_fit finds the tuned setting.
 """
 
 from __future__ import annotations
@@ -28,26 +28,8 @@ from app.design.design import Design
 from app.model import springs
 from app.model.evaluate import evaluate
 from app.springs.parts import INITIAL_TENSION_TOLERANCE, RATE_TOLERANCE
+from app.studies.line_fit import fit_rows, golden_rows
 from app.studies.optimize import objective_value
-
-GOLDEN_STEPS = 40
-INV_PHI = (np.sqrt(5.0) - 1.0) / 2.0
-
-
-def golden_rows(f, lo: np.ndarray, hi: np.ndarray, steps: int = GOLDEN_STEPS):
-    """Per row, the x in [lo, hi] minimising the convex ``f(x)`` (x and f(x): (R,)); (x, f)."""
-    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
-    x1, x2 = hi - INV_PHI * (hi - lo), lo + INV_PHI * (hi - lo)
-    f1, f2 = f(x1), f(x2)
-    for _ in range(steps):
-        left = f1 < f2
-        hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
-        new = np.where(left, hi - INV_PHI * (hi - lo), lo + INV_PHI * (hi - lo))
-        fn = f(new)
-        x1, x2 = np.where(left, new, x2), np.where(left, x1, new)
-        f1, f2 = np.where(left, fn, f2), np.where(left, f1, fn)
-    x = 0.5 * (lo + hi)
-    return x, f(x)
 
 
 def tuned_worst(a, bb, s_lo, s_hi, tol, travel, adjuster, n_lo, n_hi, objective, setting=None):
@@ -62,10 +44,7 @@ def tuned_worst(a, bb, s_lo, s_hi, tol, travel, adjuster, n_lo, n_hi, objective,
     p, c, t = a.shape
     a2, b2 = a.reshape(p * c, t), bb.reshape(p * c, t)
 
-    def f(y):
-        return objective_value(a2 - y[:, None] * b2, objective, axis=-1)
-
-    y_best, _ = golden_rows(f, np.repeat(s_lo, c), np.repeat(s_hi, c))
+    y_best, _ = fit_rows(a2, b2, np.repeat(s_lo, c), np.repeat(s_hi, c), objective)
     y_best = y_best.reshape(p, c)
     if setting is None:
         setting = np.clip(y_best[:, 0], n_lo, n_hi)
