@@ -7,13 +7,16 @@ repetition:
 
 1. poses/s of ``app.model.rnea.inverse_dynamics`` (what ``evaluate(...).inertial`` runs: the
    compiled loop when numba is installed) and of its numpy route;
-2. poses/s of the per-pose Pinocchio loop (``app.export.dynamics.inverse_dynamics``: one
+2. poses/s of Pinocchio's own parallel RNEA (``pin.rneaInParallel`` over a ``pin.ModelPool``
+   on every core), the fallback issue 21 proposed for an install without numba: beside the
+   numpy route it shows whether that fallback would pay;
+3. poses/s of the per-pose Pinocchio loop (``app.export.dynamics.inverse_dynamics``: one
    ``pin.rnea`` call per pose on the design's URDF, as evaluate ran it before) in the same run,
    and the ratio (target: >= 8x on a 2-core machine);
-3. the largest difference between the two (N*m) and the memory each call allocates beyond its
+4. the largest difference between the two (N*m) and the memory each call allocates beyond its
    inputs (tracemalloc peak: numpy's and Pinocchio's arrays; the compiled loop's per-thread
    scratch rows, a few hundred bytes, are not traced), and the process's peak RSS;
-4. ``evaluate(design, dq, v, a).required`` end to end (statics + springs + inertial).
+5. ``evaluate(design, dq, v, a).required`` end to end (statics + springs + inertial).
 
 The machine is shared: the best of ``--repeats`` runs is reported, the routes taking turns
 within each round, with the load average.
@@ -34,6 +37,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
@@ -116,11 +120,28 @@ def main() -> None:
     def pinocchio_loop(dq, v, a):
         return dynamics.inverse_dynamics(design, dq, v, a)
 
+    rb = dynamics.rigid_body_model(design)
+    threads = os.cpu_count() or 1
+    pool = pin.ModelPool(rb.model, threads)
+
+    def pinocchio_parallel(dq, v, a):
+        n = len(dq)
+        q, qd, qdd, tau = (np.zeros((6, n)) for _ in range(4))  # Pinocchio's column layout
+        q[rb.iq], qd[rb.iv], qdd[rb.iv] = dq.T, v.T, a.T
+        pin.rneaInParallel(threads, pool, q, qd, qdd, tau)
+        return tau[rb.iv].T
+
     def required(dq, v, a):
         return evaluate(design, dq, v, a).required
 
     warm = states(design, 64, rng)
-    for fn in (fast, numpy_route, pinocchio_loop, required):  # compile / build the models once
+    for fn in (
+        fast,
+        numpy_route,
+        pinocchio_parallel,
+        pinocchio_loop,
+        required,
+    ):  # compile / build the models once
         fn(*warm)
 
     for n in args.sizes:
@@ -128,6 +149,7 @@ def main() -> None:
         fns = {
             "rnea (evaluate's route)": fast,
             "rnea, numpy route": numpy_route,
+            f"Pinocchio rneaInParallel, {threads} th": pinocchio_parallel,
             "Pinocchio, pin.rnea per pose": pinocchio_loop,
             "evaluate(...).required": required,
         }
@@ -144,6 +166,8 @@ def main() -> None:
         diff = np.abs(fast(dq, v, a) - pinocchio_loop(dq, v, a)).max()
         scale = np.abs(pinocchio_loop(dq, v, a)).max()
         print(f"  max |rnea - Pinocchio| = {diff:.2e} N*m (largest torque {scale:.1f} N*m)")
+        par = np.abs(pinocchio_parallel(dq, v, a) - pinocchio_loop(dq, v, a)).max()
+        print(f"  max |rneaInParallel - pin.rnea loop| = {par:.2e} N*m")
         ratio = t_pin / best["rnea (evaluate's route)"]
         print(f"  target >= 8x the per-pose loop: {'met' if ratio >= 8 else 'NOT met'} "
               f"(x{ratio:.1f})")  # fmt: skip
