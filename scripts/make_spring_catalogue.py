@@ -2,7 +2,7 @@
 
 No vendor table can be fetched here, so the parts are generated the way a stock range is laid
 out: standard wire sizes x spring indices x active coils, each part's figures from the textbook
-relations (all in app/spring_parts.py, with their sources):
+relations (all in app/springs/parts.py, with their sources):
 
 - wire: music wire, diameters from the EN 10270-1 list of nominal sizes, 0.5 to 6 mm;
 - index C = D/d from 4 to 14 (EN 13906-2 allows 4 to 20 for cold-coiled springs), D the mean

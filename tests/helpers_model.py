@@ -320,7 +320,7 @@ def total_potential(design: Design, theta: np.ndarray) -> np.ndarray:
 
 
 # ---- an independent Lagrangian of the whole load (issue 10) ----------------------------------
-BAR_SECTION_M = (0.024, 0.010)  # width, thickness of the bars (app/urdf/exo.py)
+BAR_SECTION_M = (0.024, 0.010)  # width, thickness of the bars (app/export/urdf/exo.py)
 MOTOR_HOUSINGS_M = {"R2": (0.034, 0.050), "R3": (0.034, 0.050), "R4": (0.028, 0.045),
                     "R5": (0.028, 0.045)}  # fmt: skip  # radius, length
 MOTOR_AXES = {"R2": 0, "R3": 2, "R4": 1, "R5": 1}  # housing axis in its frame (x, y, z)

@@ -129,7 +129,7 @@ def test_non_finite_angle_is_refused():
     assert_names(info.value, "dtheta_max_deg[4]", "inf", "finite")
 
 
-# The plausible ranges, typed in from the table of app/design.py's FIELDS (mm, kg, fraction).
+# The plausible ranges, typed in from the table of app/design/fields.py's FIELDS (mm, kg, fraction).
 RANGES = {
     "l1": (40, 250, "mm"), "r1": (40, 250, "mm"), "r2": (20, 200, "mm"), "r3": (30, 250, "mm"),
     "l4": (200, 450, "mm"), "l5": (150, 350, "mm"), "m1": (0.5, 6, "kg"), "m2": (0.3, 4, "kg"),
@@ -173,7 +173,7 @@ def test_bounds_themselves_are_accepted():
 
 @pytest.mark.parametrize("i", range(6))
 def test_min_equal_to_max_and_spans_beyond_the_joint_are_refused(i):
-    span = (60, 70, 180, 180, 180, 150)[i]  # typed in from app/design.py's JOINT_SPAN_DEG
+    span = (60, 70, 180, 180, 180, 150)[i]  # typed in from app/design/fields.py's JOINT_SPAN_DEG
     lo, hi = [-1.0] * 6, [1.0] * 6
     lo[i], hi[i] = 0.0, 0.0
     err = refused({"dtheta_min_deg": lo, "dtheta_max_deg": hi})

@@ -69,7 +69,7 @@ def test_a_preset_refits_the_device_and_the_springs_by_the_stated_rule():
     p = PRESETS["female_p5"]  # 48 kg, 1.52 m
     d = fit_to_body(Design.paper(), p.body_mass_kg, p.height_m)
     hs = 1.52 / 1.8
-    # typed in from the rule in app/body.py: masses by Dempster's fractions, lengths by height
+    # typed in from app/design/body.py's rule: masses by Dempster's fractions, lengths by height
     expected = dict(m1=2.1 * 0.6, m2=1.2 * 0.6, l1=121 * hs, r1=125 * hs, r2=75 * hs, r3=95 * hs)
     expected |= dict(l4=307 * hs, l5=225 * hs, b1=60.5 * hs, b4=0.44 * 307 * hs)
     expected |= dict(b5=0.425 * 225 * hs, c1=30, c4=30, c5=30, d01=20, d04=50, d05=35)

@@ -55,6 +55,7 @@ def register(sub) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> None:
     from app.io.batch import population_csv_rows, population_timing_line, write_rows_csv
+    from app.io.study_text import population_summary
     from app.io.trajectory import task_segments
     from app.model import kernel
     from app.studies import population, study
@@ -86,7 +87,7 @@ def run(args: argparse.Namespace) -> None:
         header, rows = population_csv_rows(bodies, pop.result)
         write_rows_csv(Path(args.out), header, rows)
         print(f"wrote {len(rows)} people to {args.out}", file=sys.stderr if args.json else None)
-    print(json.dumps(pop.to_json()) if args.json else population.format_summary(pop))
+    print(json.dumps(pop.to_json()) if args.json else population_summary(pop))
 
 
 def _wearer_segments(design, specs: list[str]) -> list[tuple[str, object]]:

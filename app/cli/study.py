@@ -38,6 +38,7 @@ def register(sub) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> None:
     from app.io.batch import study_timing_line, write_rows_csv
+    from app.io.study_text import study_summary
     from app.io.trajectory import task_segments
     from app.model import kernel
     from app.studies import study
@@ -73,4 +74,4 @@ def run(args: argparse.Namespace) -> None:
     if args.json:
         print(json.dumps(result.to_json()))
     elif args.out is None:
-        print(study.format_summary(result))
+        print(study_summary(result))

@@ -52,7 +52,7 @@ class Group:
     mass_sd_kg: float
 
 
-ANSUR_SOURCE = "ANSUR II (Gordon et al. 2014), as app/body.py's presets"
+ANSUR_SOURCE = "ANSUR II (Gordon et al. 2014), as app/design/body.py's presets"
 ANSUR_II = {
     "female": Group("women", 1.628, 0.064, 67.8, 11.9),
     "male": Group("men", 1.756, 0.069, 85.5, 14.2),
@@ -252,44 +252,6 @@ def run(
         map_chunks=map_chunks, chunk=chunk,
     )  # fmt: skip
     return PopulationResult(bodies, res, short, retune_d0, rho, female_share, margin)
-
-
-def format_summary(pop: PopulationResult) -> str:
-    js = pop.to_json()
-    lines = [
-        f"Population check: {js['people']} people ({pop.female_share:.0%} women; {js['source']}; "
-        f"stature-mass correlation {pop.rho:g}); springs {js['springs']}; tasks "
-        f"{', '.join(js['tasks'])}",
-        "  peak |motor torque| over the tasks, N*mm:     p5      p50      p95      max   rating",
-    ]
-    for j, d in js["peak_motor_nmm"].items():
-        if d["n"]:
-            lines.append(
-                f"    {j}{'':36}{d['p5']:8.0f} {d['p50']:8.0f} {d['p95']:8.0f} {d['max']:8.0f}"
-                f" {js['motor_ratings_nmm'][j]:8.0f}"
-            )
-    d = js["residual_R1_nmm"]
-    if d["n"]:
-        lines.append(
-            f"  residual torque at R1 (no motor: the wearer){'':2}{d['p5']:7.0f} {d['p50']:8.0f} "
-            f"{d['p95']:8.0f} {d['max']:8.0f}"
-        )
-    lines.append(
-        f"  every motor within its continuous rating: {js['within_rating_share']:.1%} of people "
-        f"({js['within_rating_with_margin_share']:.1%} with the x{pop.margin:g} margin); "
-        + ", ".join(
-            f"{ANSUR_II[s].label} {v:.1%}"
-            for s, v in js["within_rating_share_by_sex"].items()
-            if v is not None
-        )
-    )
-    if pop.retune_d0:
-        short = js["retune_short_share"]
-        lines.append(
-            "  re-tuning d0 could not balance (spring too weak): "
-            + ", ".join(f"{j} {v:.1%}" for j, v in short.items())
-        )
-    return "\n".join(lines)
 
 
 # ---- the wearer's relief over a population (issue 18) ---------------------------------------

@@ -55,7 +55,6 @@ __all__ = [
     "check_candidates",
     "check_parts_fixed",
     "evaluate_chunk",
-    "format_summary",
     "grid_values",
     "parse_bounds",
     "run",
@@ -384,31 +383,3 @@ def run(
         axes=tuple(axes) if axes else None,
         varied=tuple(a.key for a in axes) if axes else tuple(varied),
     )
-
-
-def format_summary(result: StudyResult) -> str:
-    """Plain-text summary: size, invalid candidates, the best one, the range of each peak."""
-    kind = " x ".join(f"{a.key} ({len(a.values)})" for a in result.axes) if result.axes else (
-        f"{len(result)} random candidates over {', '.join(result.varied) or 'nothing'}"
-    )  # fmt: skip
-    lines = [
-        f"Design study: {kind}; tasks {', '.join(result.tasks.names)} "
-        f"({len(result.tasks)} poses); {int(result.valid.sum())} of {len(result)} candidates valid"
-    ]
-    bad = np.flatnonzero(~result.valid)
-    if bad.size:
-        lines.append(f"  invalid: {bad.size}, e.g. {result.reason[bad[0]]}")
-    if not np.any(result.valid):
-        return "\n".join(lines)
-    pb = result.peak_balanced[result.valid] * NMM_PER_NM
-    lines.append("  peak |motor torque| over the tasks, N*mm (min .. max over valid candidates):")
-    for i, j in enumerate(JOINTS[1:], start=1):
-        lines.append(f"    {j}: {pb[:, i].min():9.1f} .. {pb[:, i].max():9.1f}")
-    best = result.best()
-    keys = ", ".join(f"{k} = {result.values[k][best]:g} {UNITS[k]}" for k in result.varied_keys())
-    use = result.motor_use[best]
-    lines.append(
-        f"  best (lowest worst motor use, then lowest sum): {keys}: "
-        + ", ".join(f"{j} {u:.0%}" for j, u in zip(MOTOR_JOINTS, use, strict=True))
-    )
-    return "\n".join(lines)

@@ -1,6 +1,6 @@
 """Fixtures for the browser tests (pytest -m browser).
 
-- ``browser``: Debian's headless Chromium, launched once per session (flags in app/screenshot.py).
+- ``browser``: Debian's headless Chromium, launched once per session (flags: app/ui/screenshot.py).
   Skipped, with the install command, only when /usr/bin/chromium is absent.
 - ``proto``: a fresh prototype server per test, in this process, on a free 127.0.0.1 port, so
   no test depends on what another one changed.
