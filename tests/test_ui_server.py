@@ -130,14 +130,24 @@ def test_workspace_overlay_colours_and_filters(app):
     sample = ws.sample(app.state.design, 10000)
     T = app.scene.T_world_base
     np.testing.assert_allclose(cloud.points, sample.Q @ T[:3, :3].T + T[:3, 3], atol=1e-3)
-    # the sample keeps to wearable poses (app.studies.workspace, issue 18): hiding the
-    # unwearable ones leaves every point
-    n_wearable = int(ws.wearable(app.state.design, sample.dtheta_rad).sum())
-    app.workspace.h_hide.value = True
-    assert len(app.scene.workspace_cloud.points) == n_wearable == 10000
+    # the sample keeps to wearable poses (app.studies.workspace, issue 18): none is grey
+    assert ws.wearable(app.state.design, sample.dtheta_rad).all()
+    assert "grey" not in legend
+    # the bench switch: every pose of Table 2, those a wearer cannot take grey and counted
+    app.workspace.h_bench.value = True
+    bench = ws.sample_increments(app.state.design, 10000)
+    grey = ~ws.wearable(app.state.design, bench)
+    assert 0 < grey.sum() < 10000
+    cloud = app.scene.workspace_cloud
+    q_bench = ws.sample(app.state.design, 10000, bench=True).Q @ T[:3, :3].T + T[:3, 3]
+    np.testing.assert_allclose(cloud.points, q_bench, atol=1e-3)
+    np.testing.assert_array_equal(np.all(cloud.colors == 150, axis=1), grey)
+    assert f"grey: {int(grey.sum())} poses a wearer cannot take" in app.workspace.h_legend.content
     app.workspace.h_colour.value = "Motor effort still needed"
     assert "N·mm" in app.workspace.h_legend.content
-    app.workspace.h_hide.value = False
+    app.workspace.h_bench.value = False
+    assert len(app.scene.workspace_cloud.points) == 10000
+    assert "grey" not in app.workspace.h_legend.content
     app.workspace.h_show.value = False
     assert not app.scene.workspace_cloud.visible
 

@@ -106,10 +106,15 @@ def sample(
     all_joints: bool = False,
     seed: int = 0,
     rom: str | RangeOfMotion | None = None,
+    bench: bool = False,
 ) -> Workspace:
     """The workspace cloud: ``n`` wearable poses (:func:`sample_wearable_increments`) with
-    their torques and Q."""
-    dtheta = sample_wearable_increments(design, n, all_joints, seed, rom)
+    their torques and Q; with ``bench``, ``n`` poses over the whole of Table 2
+    (:func:`sample_increments`: the device without a wearer, wearable or not)."""
+    if bench:
+        dtheta = sample_increments(design, n, all_joints, seed)
+    else:
+        dtheta = sample_wearable_increments(design, n, all_joints, seed, rom)
     return Workspace(dtheta, evaluate(design, dtheta))
 
 

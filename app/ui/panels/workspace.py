@@ -47,13 +47,15 @@ class WorkspacePanel:
         self.h_colour = gui.add_dropdown(
             "Colour by", tuple(WORKSPACE_COLOURINGS), initial_value="Arm weight carried by springs"
         )
-        self.h_hide = gui.add_checkbox(
-            "Hide poses a wearer cannot take",
+        self.h_bench = gui.add_checkbox(
+            "Also poses a wearer cannot take",
             initial_value=False,
-            hint="Elbow flexion θ4 − θ5 outside 0–150° (Norkin & White); shown grey otherwise",
+            hint="Off: only poses within the wearer's normal range of motion (elbow flexion and "
+            "arm elevation, AAOS). On: every pose of Table 2, the device on a bench without a "
+            "wearer; those a wearer cannot take are grey",
         )
         self.h_legend = gui.add_html("")
-        for h in (self.h_show, self.h_n, self.h_colour, self.h_hide):
+        for h in (self.h_show, self.h_n, self.h_colour, self.h_bench):
             h.on_update(self._changed)
 
     def _changed(self, _event: viser.GuiEvent) -> None:
@@ -71,21 +73,19 @@ class WorkspacePanel:
             self.h_legend.content = ""
             return
         design = self.ctx.state.design
-        sample = ws.sample(design, int(self.h_n.value))
+        bench = bool(self.h_bench.value)
+        sample = ws.sample(design, int(self.h_n.value), bench=bench)
         name = self.h_colour.value
         unit, meaning, fn = WORKSPACE_COLOURINGS[name]
         values = fn(sample.evaluation, self.ctx.catalogue)
-        ok = ws.wearable(design, sample.dtheta_rad)
-        lo, hi = float(np.min(values[ok])) if ok.any() else 0.0, float(np.max(values))
+        ok = ws.wearable(design, sample.dtheta_rad) if bench else np.ones(len(values), bool)
+        lo = float(np.min(values[ok])) if ok.any() else 0.0
+        hi = float(np.max(values[ok])) if ok.any() else 0.0
         colors = ramp_colors(values, lo, hi)
         colors[~ok] = (150, 150, 150)
-        pts = sample.Q
-        hide = bool(self.h_hide.value)
-        if hide:
-            pts, colors = pts[ok], colors[ok]
-        self.ctx.scene.show_workspace(pts, colors)
+        self.ctx.scene.show_workspace(sample.Q, colors)
         self.h_legend.content = workspace_legend(
-            name, unit, meaning, len(pts), lo, hi, None if hide else int((~ok).sum())
+            name, unit, meaning, len(values), lo, hi, int((~ok).sum()) if bench else None
         )
 
     def close(self) -> None:

@@ -10,12 +10,14 @@ from app.ui.colours import RAMP_CSS
 def workspace_legend(
     name: str, unit: str, meaning: str, n: int, lo: float, hi: float, n_grey: int | None
 ) -> str:
-    """Legend of the workspace cloud: what the colour means, its range, the grey poses."""
+    """Legend of the workspace cloud: what the colour means, its range (over the wearable
+    poses), and ``n_grey`` poses a wearer cannot take (None: all are wearable)."""
     grey = (
         ""
         if n_grey is None
-        else f"<span style='color:#969696'>■</span> grey: {n_grey} poses a "
-        "wearer cannot take (elbow outside 0–150°)"
+        else f"<span style='color:#969696'>■</span> grey: {n_grey} poses a wearer cannot "
+        "take (elbow flexion or arm elevation outside the normal range of motion); the device "
+        "reaches them on a bench"
     )
     return (
         f'<div data-testid="ws-legend" style="font-size:0.8em">'
