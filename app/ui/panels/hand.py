@@ -36,6 +36,7 @@ class HandGizmo:
         self._dragging = False
         self._from_gizmo = False  # True while a change made by the gizmo is applied
         self.miss_mm: float | None = None  # of the last solve; None once something else moved
+        self.miss_reason = ""  # why the last solve missed (app.studies.ik), "" if it did not
         self.last_solve_ms = 0.0
 
     def _on_drag(self, event: viser.TransformControlsEvent) -> None:
@@ -61,6 +62,7 @@ class HandGizmo:
             self._from_gizmo = True
             try:
                 self.miss_mm = None if sol.reached[0] else float(sol.error_m[0] * MM_PER_M)
+                self.miss_reason = "" if sol.reached[0] else sol.reason[0]
                 self.ctx.apply(lambda st: st.with_pose(pose), sync="joints")
             finally:
                 self._from_gizmo = False
@@ -73,7 +75,7 @@ class HandGizmo:
             self.miss_mm = None
         if not self._dragging:
             self._place(u.evaluation.Q[0])
-        self.h_reach.content = reach_html(self.miss_mm)
+        self.h_reach.content = reach_html(self.miss_mm, self.miss_reason)
 
     def close(self) -> None:
         pass

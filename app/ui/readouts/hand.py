@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+import html
+
 from app.ui.readouts.common import STYLE
 
 
-def reach_html(miss_mm: float | None) -> str:
-    """Under the summary: how to drag the hand, or by how much the last drag missed."""
+def reach_html(miss_mm: float | None, reason: str = "") -> str:
+    """Under the summary: how to drag the hand, or by how much the last drag missed and why
+    (``reason``: app.studies.ik's, e.g. out of the device's reach, or reachable only outside
+    the wearer's range of motion)."""
     if miss_mm is None:
         return (
             '<div data-testid="reach" data-miss-mm="0" class="exo-note" style="font-size:0.78em">'
             "Drag the arrows at the hand to move the arm; the joints follow.</div>"
         )
+    why = f" Why: {html.escape(reason, quote=False)}." if reason else ""
     return (
         f'{STYLE}<div data-testid="reach" data-miss-mm="{miss_mm:.0f}" class="exo-err">'
         f"The hand cannot reach there: it stops {miss_mm:.0f} mm short, at the closest point "
-        "the joint limits allow.</div>"
+        f"the joint limits and the wearer's range of motion allow.{why}</div>"
     )
