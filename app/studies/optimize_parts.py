@@ -248,6 +248,11 @@ class _Joint:
         if self.mode == "tuned":  # the adjuster's y ranges over the span, not the setting range
             lo, hi = span
         h, u, v = self.terms(b, c, rows)
+        lo, hi = lo[ok], hi[ok]
+        closed_form = objective == "rms" and self.fk.size == 1
+        if sel.size <= CHUNK and not closed_form:  # one chunk: no bound to order or stop by
+            cable[ok], value[ok] = self._fit(sel, h, u, v, lo, hi, objective)
+            return value, cable
         n = h.size
         hh, hu, hv, uu, uv, vv = h @ h, h @ u, h @ v, u @ u, u @ v, v @ v
         # with each part's own mass: h_i = h + q_i w, q_i = its attachment half x b (kg*mm)
@@ -258,11 +263,11 @@ class _Joint:
         k = p.k[sel, None] * self.fk[None, :]
         f0 = p.f0[sel, None] * self.ft[None, :]
         l0 = p.l0[sel, None]
-        e_lo, e_hi = k * (lo[ok, None] + l0) - f0, k * (hi[ok, None] + l0) - f0
+        e_lo, e_hi = k * (lo[:, None] + l0) - f0, k * (hi[:, None] + l0) - f0
         e_ls = np.clip((hv - k * uv) / vv, e_lo, e_hi)
         rms2 = (hh - 2 * k * hu + k * k * uu - 2 * e_ls * (hv - k * uv) + e_ls**2 * vv) / n
         rms_c = np.sqrt(np.maximum(rms2, 0.0))
-        if objective == "rms" and self.fk.size == 1:
+        if closed_form:
             value[ok] = rms_c[:, 0]
             cable[ok] = ((e_ls + f0) / k - l0)[:, 0]
             return value, cable
@@ -277,16 +282,22 @@ class _Joint:
             chunk = order[start : start + CHUNK]
             if rms[chunk[0]] >= best:
                 break  # nothing better is left
-            if self.mode == "tuned":
-                self.objective = objective
-                self.span_interval_cache = (lo[ok][chunk], hi[ok][chunk])
-                cab[chunk], vals[chunk] = self.tuned(sel[chunk], h, u, v)
-            else:
-                a, bb = self.residual_terms(sel[chunk], h, u, v)
-                cab[chunk], vals[chunk] = fit_rows(a, bb, lo[ok][chunk], hi[ok][chunk], objective)
+            cab[chunk], vals[chunk] = self._fit(
+                sel[chunk], h, u, v, lo[chunk], hi[chunk], objective
+            )
             best = min(best, float(vals[chunk].min()))
         value[ok], cable[ok] = vals, cab
         return value, cable
+
+    def _fit(self, sel, h, u, v, lo, hi, objective: str):
+        """(cable, value) of parts ``sel`` with the cable in [lo, hi]: the 1-D fit, after
+        tuning in the tuned mode."""
+        if self.mode == "tuned":
+            self.objective = objective
+            self.span_interval_cache = (lo, hi)
+            return self.tuned(sel, h, u, v)
+        a, bb = self.residual_terms(sel, h, u, v)
+        return fit_rows(a, bb, lo, hi, objective)
 
 
 def _seeds(j: _Joint, box: np.ndarray, objective: str, rows, grid: int) -> list[tuple]:
