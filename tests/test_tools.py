@@ -13,7 +13,8 @@ from app import Design, evaluate
 from app.core.errors import InputError
 from app.design.actuators import load_catalogue
 from app.design.body import PRESETS, fit_to_body, segments_for_body
-from app.studies.optimize import Bounds, objective_value, optimise_springs
+from app.studies.objectives import objective_value
+from app.studies.optimize import Bounds, optimise_springs
 from app.studies.sizing import size_motors, smallest_covering
 from app.studies.tasks import task_poses
 from app.studies.workspace import wearable

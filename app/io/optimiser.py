@@ -16,7 +16,7 @@ from app.io.spring_table import (
     tolerance_dict,
 )
 from app.model.evaluate import evaluate
-from app.studies.optimize import objective_value
+from app.studies.objectives import objective_value
 
 
 def optimiser_summary(

@@ -29,7 +29,7 @@ from app.model.springs import installation, torques_from_sincos
 from app.model.statics import holding_torques
 from app.springs.geometry import SpringInstallation
 from app.springs.synthesis import free_length_limit_mm  # Eq. 8, homogeneous: here in m
-from app.studies.line_fit import OBJECTIVES, fit_rows
+from app.studies.objectives import OBJECTIVES, fit_rows, objective_value
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,7 @@ class OptimisationResult:
 
 def _best_k(hold: np.ndarray, g: np.ndarray, objective: str) -> tuple[float, float]:
     """k >= 0 (N/m) minimising the objective of hold - k g, and that objective (N*m): the
-    1-D fit of app.studies.line_fit (worst case: k within 4 max|hold| / max|g|)."""
+    1-D fit of app.studies.objectives (worst case: k within 4 max|hold| / max|g|)."""
     gmax = float(np.max(np.abs(g)))
     if gmax == 0:
         return 0.0, objective_value(hold, objective)
@@ -236,17 +236,3 @@ def checked_tasks(dtheta_rad: np.ndarray, objective: str) -> np.ndarray:
     if dtheta_rad.ndim != 2 or dtheta_rad.shape[1] != 6 or len(dtheta_rad) == 0:
         raise InputError("task poses shape", dtheta_rad.shape, "(T, 6) with T >= 1")
     return dtheta_rad
-
-
-def objective_value(residual: np.ndarray, objective: str, axis: int | None = None):
-    """The one definition of the optimiser's objectives over a task set: 'max' = the worst case
-    max |residual|, 'rms' = sqrt(mean(residual^2)); same unit as ``residual``. A float, or an
-    array along ``axis`` (many candidates at once)."""
-    residual = np.asarray(residual, dtype=float)
-    if objective == "max":
-        out = np.max(np.abs(residual), axis=axis)
-    elif objective == "rms":
-        out = np.sqrt(np.mean(residual * residual, axis=axis))
-    else:
-        raise choice_error("objective", objective, OBJECTIVES)
-    return float(out) if axis is None else out

@@ -9,7 +9,7 @@ Why it is a direct evaluation: for fixed (b, c) and a part, the spring torque is
 k u(t) + e v(t) with u = b c dcos/dth, v = -b c (dcos/dth) / d (cos: of the arms' angle), and
 e = k d0 = k (L_c + L0) - F0 is affine in the cable length L_c. The span conditions give an
 interval of L_c, so the best cable is a 1-D convex problem per part, solved for all parts at
-once by app.studies.line_fit (RMS: least squares, clipped; worst case: cutting planes), after
+once by app.studies.objectives (RMS: least squares, clipped; worst case: cutting planes), after
 ordering the parts by the RMS value, a lower bound of the worst case, so that most parts are
 never evaluated. (b, c) is searched on a grid, then refined by Nelder-Mead with the part fixed
 and the best part chosen again at the refined point.
@@ -39,8 +39,8 @@ from app.springs.parts import (
     SpringPart,
 )
 from app.springs.rules import InstallRules
-from app.studies.line_fit import fit_rows
-from app.studies.optimize import Bounds, _nelder_mead, checked_tasks, objective_value
+from app.studies.objectives import fit_rows, objective_value
+from app.studies.optimize import Bounds, _nelder_mead, checked_tasks
 from app.studies.optimize_tuning import Sensitivity, tolerance_sensitivity, tuned_worst
 
 __all__ = [

@@ -12,7 +12,7 @@ the worst over the corners is reported before tuning (the design's setting) and 
 With the setting x and the delivered part (rate fk k, initial tension ft F0, free length
 L0 + delta) the tension is ft F0 + fk k (d - x - L0 - delta) where taut (0 where slack: the one
 rule of app.springs.geometry), so for a fixed corner the balanced torque is affine in x where
-taut and its peak is convex: app.studies.line_fit finds the tuned setting.
+taut and its peak is convex: app.studies.objectives finds the tuned setting.
 """
 
 from __future__ import annotations
@@ -28,8 +28,7 @@ from app.design.design import Design
 from app.model import springs
 from app.model.evaluate import evaluate
 from app.springs.parts import INITIAL_TENSION_TOLERANCE, RATE_TOLERANCE
-from app.studies.line_fit import fit_rows, golden_rows
-from app.studies.optimize import objective_value
+from app.studies.objectives import fit_rows, golden_rows, objective_value
 
 
 def tuned_worst(a, bb, s_lo, s_hi, tol, travel, adjuster, n_lo, n_hi, objective, setting=None):

@@ -11,7 +11,8 @@ from app.io.trajectory import task_poses
 from app.model.evaluate import evaluate
 from app.model.springs import stiffness_n_per_mm
 from app.studies.movements import paper_movements
-from app.studies.optimize import OptimisationResult, objective_value, optimise_springs
+from app.studies.objectives import objective_value
+from app.studies.optimize import OptimisationResult, optimise_springs
 from app.studies.sizing import motor_verdict
 from app.ui.jobs import Jobs
 from app.ui.readouts.common import NMM_PER_NM

@@ -1,4 +1,5 @@
-"""The optimisers' one-dimensional problems, solved for many rows at once (numpy only).
+"""The optimisers' objectives (the one definition of "max" and "rms") and their
+one-dimensional problems, solved for many rows at once (numpy only).
 
 Every spring optimiser in app.studies ends in the same question: with everything else fixed, the
 residual torque is affine in one unknown x (a stiffness, or a cable length),
@@ -23,6 +24,20 @@ OBJECTIVES = ("max", "rms")
 REL_TOL = 1e-10  # of the objective: the certified gap at which a row stops
 MAX_ITER = 80
 INV_PHI = (np.sqrt(5.0) - 1.0) / 2.0
+
+
+def objective_value(residual: np.ndarray, objective: str, axis: int | None = None):
+    """The one definition of the optimiser's objectives over a task set: 'max' = the worst case
+    max |residual|, 'rms' = sqrt(mean(residual^2)); same unit as ``residual``. A float, or an
+    array along ``axis`` (many candidates at once)."""
+    residual = np.asarray(residual, dtype=float)
+    if objective == "max":
+        out = np.max(np.abs(residual), axis=axis)
+    elif objective == "rms":
+        out = np.sqrt(np.mean(residual * residual, axis=axis))
+    else:
+        raise choice_error("objective", objective, OBJECTIVES)
+    return float(out) if axis is None else out
 
 
 def minimise_rows(value_slope, lo, hi, rel_tol: float = REL_TOL, max_iter: int = MAX_ITER):
@@ -110,8 +125,7 @@ def fit_rows(a, b, lo, hi, objective: str):
 
 def _rms_worst(a, b, x):
     """max over corners of the RMS over poses of a - x b ((R, C, T), x: (R,))."""
-    res = a - x[:, None, None] * b
-    return np.sqrt(np.mean(res * res, axis=-1)).max(axis=-1)
+    return objective_value(a - x[:, None, None] * b, "rms", axis=-1).max(axis=-1)
 
 
 def golden_rows(f, lo: np.ndarray, hi: np.ndarray, steps: int = 40):

@@ -1,4 +1,4 @@
-"""app.studies.line_fit against brute force: the objective evaluated directly on a dense grid of
+"""app.studies.objectives against brute force: the objective evaluated directly on a dense grid of
 x over each row's interval (independent of the cutting planes), with the grid's own error
 bound: the objective is Lipschitz in x with constant L = max |b|, so the true minimum lies
 within L h / 2 below the grid's best (h the grid step)."""
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from app.core.errors import InputError
-from app.studies.line_fit import fit_rows, golden_rows, minimise_rows
+from app.studies.objectives import fit_rows, golden_rows, minimise_rows
 
 GRID = 4_001
 
