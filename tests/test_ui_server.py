@@ -235,6 +235,27 @@ def test_load_rings_show_the_motor_torque_of_evaluate(app):
     assert labels[hardest].visible and f"{abs(ev.balanced[0]).max():.1f} N·m" in (
         labels[hardest].text
     )
+    # two labels: the higher joint's 6 cm straight up in the world (text above it), the lower
+    # joint's 6 cm straight down (text below), whichever way the arm turns their frames
+    from app.design.kinematics import forward, theta_rad
+
+    shown = [j for j in labels if labels[j].visible]
+    assert len(shown) == 2
+    robot = app.scene.robot
+    T = {j: robot.link_pose(robot.urdf.joint_map[j].child) for j in shown}
+    # the frames are at the joints of this pose: the axes of R2, R3, R4 pass through the
+    # shoulder centre S and R5's through the elbow (app.design.kinematics, independently)
+    kin = forward(app.state.design, theta_rad(app.state.design, np.radians(pose)[None]))
+    centre = {"R2": kin.S[0], "R3": kin.S[0], "R4": kin.S[0], "R5": kin.elbow[0]}
+    for j in set(shown) & set(centre):
+        axis = T[j][:3, :3] @ np.array(robot.urdf.joint_map[j].axis)
+        gap = app.scene.to_world(centre[j]) - T[j][:3, 3]
+        assert np.linalg.norm(gap - (gap @ axis) * axis) < 1e-6, j
+    upper, lower = sorted(shown, key=lambda j: -T[j][2, 3])
+    for j, dz, anchor in ((upper, 0.06, "bottom-right"), (lower, -0.06, "top-right")):
+        offset_world = T[j][:3, :3] @ np.array(labels[j].position)
+        np.testing.assert_allclose(offset_world, [0.0, 0.0, dz], atol=2e-3)
+        assert labels[j].anchor == anchor
     app.load.h_mode.value = "Holding torque (no springs)"
     assert rings["R4"].scale == pytest.approx(
         RING_MIN_M + RING_PER_NM_M * abs(ev.holding[0, 4]), abs=6e-4

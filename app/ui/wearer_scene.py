@@ -18,8 +18,9 @@ from app.core.units import MM
 CUFF_OPACITY = 0.6
 MISALIGNMENT_RGB = (190, 75, 219)  # violet: apart from the springs' red/blue and the rings
 CUFFS = ("upper_arm", "forearm")
-# the label below the wearer's shoulder centre, clear of the load rings' labels beside S
-LABEL_OFFSET_M = np.array([0.0, 0.0, -0.06])
+# the label below the wearer's shoulder centre, under the lower of the load rings' labels
+# (app.ui.panels.load: 6 cm below its joint, text downward)
+LABEL_OFFSET_M = np.array([0.0, 0.0, -0.12])
 
 
 def _wxyz_z_to(u: np.ndarray) -> tuple[float, float, float, float]:

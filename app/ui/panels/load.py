@@ -37,7 +37,7 @@ MODES = {
 RING_MIN_M = 0.04  # radius of a ring at zero torque (just outside the joint's housing)
 RING_PER_NM_M = 0.018  # radius added per N*m
 RING_MAX_M = 0.13
-LABEL_OFFSET_M = 0.06  # labels sit this far from the joint (fixed: not re-sent per event)
+LABEL_OFFSET_M = 0.06  # labels sit this far above or below their joint
 LABELLED = 2  # labels on the joints that work hardest (more overlap at the shoulder)
 SPRING_RGB = (34, 139, 230)
 NO_MOTOR_RGB = (134, 142, 150)
@@ -94,7 +94,6 @@ class LoadRings:
         self._torus = trimesh.creation.torus(1.0, 0.09, major_sections=48, minor_sections=8)
         self._rings: dict[str, viser.MeshHandle] = {}
         self._labels: dict[str, viser.LabelHandle] = {}
-        self._label_at: dict[str, np.ndarray] = {}
         self._sent: dict[int, dict[str, object]] = {}  # what was last assigned, per handle
         self._generation = -1
 
@@ -107,11 +106,9 @@ class LoadRings:
         scene = self.ctx.scene
         robot = scene.robot
         api = scene.server.scene
-        self._rings, self._labels, self._label_at = {}, {}, {}
+        self._rings, self._labels = {}, {}
         for j in JOINTS:
             axis = tuple(int(round(a)) for a in robot.urdf.joint_map[j].axis)
-            # the label sits on the ring's rim, above it (or in front for a vertical axis)
-            self._label_at[j] = np.array((1.0, 0, 0) if axis == (0, 0, 1) else (0, 0, 1.0))
             frame = robot.frame_name(j)
             self._rings[j] = api.add_mesh_simple(
                 f"{frame}/load_ring",
@@ -144,14 +141,9 @@ class LoadRings:
         verdict = motor_verdict(ev.design)  # cached per design (app.studies.sizing)
         loads = joint_loads(ev, mode if visible else "balanced", verdict)
         order = sorted(range(6), key=lambda i: -abs(loads[i][0]))
-        # the hardest-working joint's label above-left of its ring, the next one below-left:
-        # apart on the screen even where the joints are close (the shoulder), and away from
-        # the panel on the right
-        labelled = {
-            JOINTS[i]: anchor
-            for i, anchor in zip(order[:LABELLED], ("bottom-right", "top-right"), strict=True)
-            if abs(loads[i][0]) >= 0.05
-        }
+        labelled = self._label_places(
+            [JOINTS[i] for i in order[:LABELLED] if abs(loads[i][0]) >= 0.05]
+        )
         for j, (tau, level, text) in zip(JOINTS, loads, strict=True):
             # 1 mm steps of radius, and only what changed is assigned (viser's own check of an
             # unchanged value costs ~10 us per property; 36 of them were 0.6 ms per event)
@@ -166,12 +158,26 @@ class LoadRings:
             self._set(self._rings[j], visible=show, scale=r, color=colour)
             on = show and j in labelled
             if on:
-                pos = tuple(float(x) for x in self._label_at[j] * LABEL_OFFSET_M)
-                self._set(
-                    self._labels[j], visible=True, text=text, position=pos, anchor=labelled[j]
-                )
+                pos, anchor = labelled[j]
+                self._set(self._labels[j], visible=True, text=text, position=pos, anchor=anchor)
             else:
                 self._set(self._labels[j], visible=False)
+
+    def _label_places(self, joints: list[str]) -> dict[str, tuple[tuple[float, ...], str]]:
+        """Where the labels of ``joints`` (the two hardest-working) sit, in their joint frames:
+        the higher joint's (world z) LABEL_OFFSET_M straight up with its text above-left, the
+        lower one's straight down with its text below-left, whatever the arm's pose, so that
+        the two never overlap on an upright view (at the shoulder R2, R3 and R4 share one
+        point) and stay clear of the panel on the right."""
+        robot = self.ctx.scene.robot
+        frames = {j: robot.link_pose(robot.urdf.joint_map[j].child) for j in joints}
+        up = np.array([0.0, 0.0, 1.0])  # the rig's root frame is the world's
+        out = {}
+        for rank, j in enumerate(sorted(joints, key=lambda j: -frames[j][2, 3])):
+            sign, anchor = (1.0, "bottom-right") if rank == 0 else (-1.0, "top-right")
+            local = frames[j][:3, :3].T @ (sign * LABEL_OFFSET_M * up)
+            out[j] = (tuple(round(float(x), 3) for x in local), anchor)
+        return out
 
     def _set(self, handle: viser.SceneNodeHandle, **props: object) -> None:
         sent = self._sent.setdefault(id(handle), {})
