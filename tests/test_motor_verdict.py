@@ -155,6 +155,9 @@ def test_none_fits_says_by_how_much():
     rating = max(a["continuous_torque_nm"] for a in ACTUATORS)
     assert f"{hold:.3g} N*m x1.25 = {hold * MARGIN:.3g} N*m" in r2.shortfall()
     assert f"{hold * MARGIN / rating:.0%} of it" in r2.shortfall()
+    assert r2.shortfall(typeset=True) == r2.shortfall().replace("N*m", "N·m").replace(
+        " x1.25", " ×1.25"
+    )
     assert v.warnings() == [r2.shortfall() + f"; {_strongest()} is used"]
 
 

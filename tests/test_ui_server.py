@@ -499,6 +499,11 @@ def test_the_browser_names_the_motors_of_the_one_verdict(app):
             )
             assert tag and tag.groups() == (v.chosen.model, str(v.fits).lower())
         assert 'data-testid="duty-unfit-R2"' in duty and "no catalogue motor fits" in duty
+        # in the browser's typography, and the R2 line says why it is red, whatever its use
+        # over this movement
+        assert "N·m ×1.25 =" in duty and "N*m" not in duty
+        r2 = re.search(r'data-testid="duty-R2".*?</div>', duty).group(0)
+        assert f"but none fits {verdict.task} (⚠ below)" in r2 and "fine" not in r2
         assert 'data-testid="duty-unfit-R4"' not in duty
         sizing = app.tools.h_sizing.content
         assert _size(sizing, "R2") == "none fits"

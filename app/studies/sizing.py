@@ -233,8 +233,9 @@ class JointVerdict:
         """True when :attr:`chosen` is within every rating without the margin."""
         return all(u <= 1.0 for u in self.uses().values())
 
-    def shortfall(self) -> str:
-        """Where none fits: by how much the strongest falls short, in words (else '')."""
+    def shortfall(self, typeset: bool = False) -> str:
+        """Where none fits: by how much the strongest falls short, in words (else ''); with
+        ``typeset``, N·m and ×1.25 as the browser writes them (else the terminal's N*m, x1.25)."""
         if self.fits:
             return ""
         a, u = self.strongest, self.uses()
@@ -244,8 +245,8 @@ class JointVerdict:
                 "RMS torque": self.rms_torque_nm, "speed": self.peak_speed_rad_s}[k]  # fmt: skip
         rating = {"hold": a.continuous_torque_nm, "peak torque": a.peak_torque_nm,
                   "RMS torque": a.continuous_torque_nm, "speed": a.max_speed_rad_s}[k]  # fmt: skip
-        unit = "rad/s" if k == "speed" else "N*m"
-        times = "" if k == "speed" else f" x{self.margin:g}"
+        unit = "rad/s" if k == "speed" else ("N·m" if typeset else "N*m")
+        times = "" if k == "speed" else f" {'×' if typeset else 'x'}{self.margin:g}"
         return (
             f"{self.joint}: no catalogue motor fits ({k}: needs {need:.3g} {unit}{times} = "
             f"{need * factor:.3g} {unit}, the strongest, {a.model}, gives {rating:.3g} {unit}; "

@@ -88,8 +88,10 @@ def duty_html(
         use = d.uses[d.binding]
         level = use_level(use)
         v = None if verdict is None else verdict.joints[j]
+        words = LEVEL_WORDS[level]
         if v is not None and not v.fits:
             level = "over"  # no catalogue motor fits the task: never shown as fine
+            words = f"but none fits {html.escape(verdict.task)} (⚠ below)"
         others = ", ".join(
             f"{d.uses[k] * 100:.0f}% of {k}" for k in DUTY_LIMIT_WORDS if k != d.binding
         )
@@ -100,7 +102,7 @@ def duty_html(
             f'style="color:{LEVEL_COLOURS[level]};font-size:0.8em">'
             f"<b>{j} motor</b> ({html.escape(MOTOR_WORDS[j])}, {html.escape(d.actuator.model)}"
             f"{'' if v is None or v.fits else ': none fits, the strongest shown'}): "
-            f"{use * 100:.0f}% {DUTY_LIMIT_WORDS[d.binding]} — {LEVEL_WORDS[level]}"
+            f"{use * 100:.0f}% {DUTY_LIMIT_WORDS[d.binding]} — {words}"
             f'<span style="color:inherit;opacity:0.7"> (also {others})</span></div>'
         )
     note = " FLA figures are stand-ins (FHA-C mini)." if stand_in else ""
@@ -121,7 +123,7 @@ def _verdict_lines(verdict) -> str:
     chosen = ", ".join(f"{j} {a.model}" for j, a in verdict.actuators().items())
     unfit = "".join(
         f'<div data-testid="duty-unfit-{j}" style="color:{LEVEL_COLOURS["over"]};'
-        f'font-size:0.8em">⚠ {html.escape(v.shortfall())}</div>'
+        f'font-size:0.8em">⚠ {html.escape(v.shortfall(typeset=True))}</div>'
         for j, v in verdict.joints.items()
         if not v.fits
     )
