@@ -72,10 +72,16 @@ def test_invalid_spring_shows_message_and_keeps_readouts(app):
     design_before = app.state.design
     app.springs.h_fields["d01"].value = 150.0  # >= sqrt(b1^2 + c1^2) = 67.5 mm
     assert app.state.design == design_before
-    assert "d01" in app.springs.h_error.content and "150" in app.springs.h_error.content
+    err = app.springs.h_errors["R1"].content  # in the R1 spring's folder, by its slider
+    assert "d01" in err and "150" in err and "d01" not in app.springs.h_errors["R4"].content
     assert app.live.h_torques.content == before
+    # a change that takes elsewhere in the panel (R4) clears it: the design it was about moved
+    app.springs.h_fields["d04"].value = 25.0
+    assert "d01" not in app.springs.h_errors["R1"].content
+    app.springs.h_fields["d01"].value = 150.0
     app.springs.h_fields["d01"].value = 20.0
-    assert "d01" not in app.springs.h_error.content
+    assert "d01" not in app.springs.h_errors["R1"].content
+    app.springs.h_fields["d04"].value = design_before.d04
 
 
 def test_geometry_change_reloads_the_robot(app):

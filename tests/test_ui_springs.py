@@ -95,8 +95,9 @@ def test_over_extending_cable_is_refused_and_the_design_kept(fresh):
     cable = round(d_max - part.max_extended_length_mm - 5.0, 1)  # span ends 5 mm short
     fresh.springs.h_fields["cable4"].value = cable
     assert fresh.state.design.cable4 == 120.0
-    err = fresh.springs.h_error.content
+    err = fresh.springs.h_errors["R4"].content  # in the R4 spring's folder
     assert "part4" in err and "maximum extension" in err and "margin -5.0 mm" in err
+    assert "part4" not in fresh.springs.h_error.content
 
 
 def test_compressed_idealised_spring_from_the_slider(fresh):
@@ -161,13 +162,13 @@ def test_fit_a_part_and_back_to_an_idealised_spring(fresh):
     sp.h_part["R5"].value = "NO-SUCH-PART"
     sp.h_fit["R5"].value = True
     assert fresh.state.design == PAPER  # refused: nothing changed
-    assert "part5" in sp.h_error.content and "NO-SUCH-PART" in sp.h_error.content
+    assert "part5" in sp.h_errors["R5"].content and "NO-SUCH-PART" in sp.h_errors["R5"].content
     assert sp.h_part["R5"].value == ""  # shows the spring in use again
     sp.h_part["R5"].value = PART
     sp.h_fit["R5"].value = True
     d = fresh.state.design
     assert d.part5 == PART and d.d05 is None and d.k5 is None
-    assert "part5" not in sp.h_error.content
+    assert "part5" not in sp.h_errors["R5"].content
     # cable 0 would over-extend it (R5's longest 100.2 mm against L_max 66.8 mm): Fit set the
     # shortest cable with the design's 5 mm margin, by hand
     assert d.cable5 == pytest.approx(round(100.22 - 66.8 + 5.0 + 0.05, 1), abs=1e-9)
@@ -253,7 +254,7 @@ def test_vendor_catalogue_upload_is_used(fresh):
     fresh.springs.h_part["R1"].value = shipped_only  # a shipped part, not in vendor.csv
     fresh.springs.h_fit["R1"].value = True
     assert fresh.state.design.part1 == "ES-0.50-2.5-6"
-    assert "vendor.csv" in fresh.springs.h_error.content
+    assert "vendor.csv" in fresh.springs.h_errors["R1"].content
 
 
 def test_example_parts_design_is_realisable():

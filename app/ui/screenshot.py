@@ -457,8 +457,8 @@ def _scroll_to_focus(page: Page, shot: Shot) -> None:
             )
         loc.first.evaluate("e => e.scrollIntoView({block: 'start'})")
         return
-    for testid in ("springs-error", "body-error", "joints-error"):
-        loc = page.locator(f'[data-testid="{testid}"].exo-err')
+    for testid in ("springs-error", "body-error", "joints-error"):  # springs-error-R4, ...
+        loc = page.locator(f'[data-testid^="{testid}"].exo-err')
         if loc.count():
             loc.first.scroll_into_view_if_needed()
             return

@@ -214,7 +214,10 @@ class PrototypeState:
         return self._ok("joints", dtheta_deg=(0.0,) * 6, motion_deg=None)
 
     def _ok(self, section: str, **changes) -> PrototypeState:
-        messages = {k: v for k, v in self.messages.items() if k != section}
+        """A change that took: the errors of its panel go (a section 'panel/place' names the
+        place in the panel where its error shows, e.g. 'springs/R4')."""
+        panel = section.split("/")[0]
+        messages = {k: v for k, v in self.messages.items() if k.split("/")[0] != panel}
         return replace(self, revision=self.revision + 1, messages=messages, **changes)
 
     def _error(self, section: str, text: str) -> PrototypeState:

@@ -85,7 +85,7 @@ def test_invalid_spring_shows_message_and_keeps_last_valid_readouts(exo):
     before = exo.cells()
     exo.tab("Springs")
     exo.fill("d01 · free length, mm", 150)  # >= sqrt(b1^2 + c1^2) = 67.5 mm: no spring fits
-    message = exo.wait_text("springs-error", "d01")
+    message = exo.wait_text("springs-error-R1", "d01")
     assert "150" in message and "67.5" in message, message
     assert "Keeping the last valid value, d01 = 20" in message, message
     assert exo.cells() == before
@@ -94,7 +94,7 @@ def test_invalid_spring_shows_message_and_keeps_last_valid_readouts(exo):
     # a valid value clears the message and is used
     exo.fill("d01 · free length, mm", 30)
     exo.page.wait_for_function(
-        "() => !document.querySelector('[data-testid=\"springs-error\"]').textContent.trim()"
+        "() => !document.querySelector('[data-testid=\"springs-error-R1\"]').textContent.trim()"
     )
     exo.wait_torques(expected_torques_nmm(PAPER.replace(d01=30.0), POSE))
 

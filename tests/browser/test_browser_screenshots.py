@@ -43,8 +43,8 @@ def view_mov3_mid(exo: ExoPage) -> None:
 def view_spring_error(exo: ExoPage) -> None:
     exo.tab("Springs")
     exo.fill("d01 · free length, mm", 150)
-    exo.wait_text("springs-error", "d01")
-    exo.page.locator('[data-testid="springs-error"]').scroll_into_view_if_needed()
+    exo.wait_text("springs-error-R1", "d01")
+    exo.page.locator('[data-testid="springs-error-R1"]').scroll_into_view_if_needed()
 
 
 VIEWS = {

@@ -53,6 +53,7 @@ class SpringsPanel:
         self.h_fit: dict[str, viser.GuiButtonHandle] = {}
         self.h_ideal: dict[str, viser.GuiButtonHandle] = {}
         self.h_part_info: dict[str, viser.GuiHtmlHandle] = {}
+        self.h_errors: dict[str, viser.GuiHtmlHandle] = {}  # per spring; h_error: the others
         self.h_zfl = gui.add_checkbox(
             "Zero-free-length springs (d0 = 0)",
             initial_value=False,
@@ -76,6 +77,8 @@ class SpringsPanel:
                 )
                 hk.on_update(self._field_cb("k" + n, hk, zero_is_none=True))
                 self.h_fields["k" + n] = hk
+                # this spring's errors, next to its controls (not under the whole tab)
+                self.h_errors[joint] = gui.add_html(error_html(None, f"springs-error-{joint}"))
                 self._part_controls(joint)
         with gui.add_folder("Spring catalogue", expand_by_default=False):
             self.h_catalogue = gui.add_html("")
@@ -128,7 +131,7 @@ class SpringsPanel:
                 return
             value = float(h.value)
             v = (value or None) if zero_is_none else value
-            self.ctx.apply(lambda s: s.with_design_values("springs", **{key: v}))
+            self.ctx.apply(lambda s: s.with_design_values(_section(key), **{key: v}))
 
         return cb
 
@@ -143,7 +146,8 @@ class SpringsPanel:
             name = self.h_part[joint].value.strip() or None
             n = joint[1]
             values = {"part" + n: name, **self._fitting_cable(joint, name)}
-            self.ctx.apply(lambda s: s.with_design_values("springs", **values), sync="all")
+            section = f"springs/{joint}"
+            self.ctx.apply(lambda s: s.with_design_values(section, **values), sync="all")
 
         return cb
 
@@ -167,7 +171,7 @@ class SpringsPanel:
     def _ideal_cb(self, joint: str):
         def cb(_event: viser.GuiEvent) -> None:
             key = "part" + joint[1]
-            self.ctx.apply(lambda s: s.with_design_values("springs", **{key: None}), sync="all")
+            self.ctx.apply(lambda s: s.with_design_values(_section(key), **{key: None}), sync="all")
 
         return cb
 
@@ -196,8 +200,9 @@ class SpringsPanel:
 
     def update(self, u: Update) -> None:
         s, d = u.new, u.new.design
-        msg = s.messages.get("springs")
-        msg_changed = msg != u.old.messages.get("springs")
+        sections = ("springs", *(f"springs/{j}" for j in SPRING_SLIDERS))
+        msgs = {k: s.messages.get(k) for k in sections}
+        msg_changed = any(msgs[k] != u.old.messages.get(k) for k in sections)
         if msg_changed and not u.sync_all:  # a refused part number: show the one in use
             with self._guard:
                 for joint in SPRING_SLIDERS:
@@ -234,7 +239,16 @@ class SpringsPanel:
                 d.catalogue is None,
             )
         if msg_changed or u.sync_all:
-            self.h_error.content = error_html(msg, "springs-error")
+            self.h_error.content = error_html(msgs["springs"], "springs-error")
+            for joint, h in self.h_errors.items():
+                h.content = error_html(msgs[f"springs/{joint}"], f"springs-error-{joint}")
 
     def close(self) -> None:
         pass
+
+
+def _section(key: str) -> str:
+    """Where the error of a change of design field ``key`` shows: its spring's folder
+    ('springs/R4' for b4, c4, d04, k4, cable4, part4), else under the tab ('springs')."""
+    joint = "R" + key[-1]
+    return f"springs/{joint}" if joint in SPRING_SLIDERS and key not in RULE_KEYS else "springs"
