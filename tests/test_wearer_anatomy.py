@@ -204,3 +204,87 @@ def test_rom_table_lists_its_source():
     assert d["elbow_flexion_deg"] == [-2.0, 149.0]
     assert "Macedo" in d["source"]
     assert anatomy.rom_table().elbow_flexion_deg == (0.0, 150.0)
+
+
+# ---- the closed form against rotation matrices built pose by pose -----------------------------
+TOL_RAD = 1e-12  # both routes round differently; arccos near the hanging arm amplifies it most
+HUMERUS_IN_FRAME3_AT_ZERO = np.array([[-1.0, 0, 0], [0, 0, -1.0], [0, -1.0, 0]])  # X_h Y_h Z_h
+THORAX = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])  # columns X_t, Y_t, Z_t (global)
+
+
+def _explicit(theta):
+    """Per pose, with scipy's Rotation: R3 = Z-X-Z Euler (th0, th2, th3), the humerus turned by
+    th4 about the frame's y (its axes at th4 = 0: X_h = -x3, Y_h = -z3, Z_h = -y3), then seen in
+    thorax axes; and the forearm's direction R3 Ry(th5) z."""
+    from scipy.spatial.transform import Rotation
+
+    R, u5 = np.empty((len(theta), 3, 3)), np.empty((len(theta), 3))
+    for n, t in enumerate(theta):
+        r3 = Rotation.from_euler("ZXZ", [t[0], t[2], t[3]])
+        arm = (r3 * Rotation.from_euler("Y", t[4])).as_matrix()
+        R[n] = THORAX.T @ arm @ HUMERUS_IN_FRAME3_AT_ZERO
+        u5[n] = (r3 * Rotation.from_euler("Y", t[5])).apply([0.0, 0.0, 1.0])
+    return R, u5
+
+
+def _wrapped_rad(x_deg, y_deg):
+    return np.radians(_wrapped_diff(x_deg, y_deg))
+
+
+def test_closed_form_equals_rotation_matrices_per_pose():
+    """The elementwise closed form against matrices built per pose, over random poses within
+    Table 2: R_h/t entry by entry, the ISB Y-X-Y angles against scipy's own Euler extraction
+    (its Ry(a) Rx(b) Ry(c) with b in [0, 180] is Ry(a + 180) Rx(-b) Ry(c + 180)), and the
+    forearm's angles from its direction, all to 1e-12 rad."""
+    import warnings
+
+    from scipy.spatial.transform import Rotation
+
+    dtheta = sample_increments(PAPER, 3000, all_joints=True, seed=11)
+    th = theta_rad(PAPER, dtheta)
+    R, u5 = _explicit(th)
+    np.testing.assert_allclose(anatomy.humerus_in_thorax(th), R, rtol=0, atol=1e-12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no pose here is at scipy's gimbal lock
+        a_, b_, c_ = np.degrees(Rotation.from_matrix(R).as_euler("YXY")).T
+    a = anatomy.angles(PAPER, dtheta)
+    assert a.humeral_elevation_deg.min() > 0.1 and a.humeral_elevation_deg.max() < 179.0
+    assert np.abs(np.radians(a.humeral_elevation_deg - b_)).max() < TOL_RAD
+    assert _wrapped_rad(a.plane_of_elevation_deg, a_ + 180.0).max() < TOL_RAD
+    assert _wrapped_rad(a.isb_axial_rotation_deg, c_ + 180.0).max() < TOL_RAD
+    assert _wrapped_rad(a.humeral_rotation_deg, a_ + c_).max() < TOL_RAD
+    assert np.abs(np.radians(a.elbow_flexion_deg) - (th[:, 4] - th[:, 5])).max() < TOL_RAD
+    fore_el = np.degrees(np.arccos(np.clip(-u5[:, 2], -1.0, 1.0)))
+    assert np.abs(np.radians(a.forearm_elevation_deg - fore_el)).max() < TOL_RAD
+    fore_plane = np.degrees(np.arctan2(u5[:, 0], -u5[:, 1]))
+    assert _wrapped_rad(a.forearm_plane_deg, fore_plane).max() < TOL_RAD
+
+
+@pytest.mark.parametrize("twist_deg", [0.0, 30.0, -55.0])
+def test_closed_form_at_the_hanging_arm(twist_deg):
+    """The degenerate pose: th4 = 180 deg with th2 = 0 hangs the arm straight down, where ISB's
+    plane and axial rotation are undefined (both 0 here) and R_h/t is a turn about the vertical
+    by the humeral rotation (R3 turned by th0 + th3): checked against the matrix built per
+    pose and its rotation vector."""
+    from scipy.spatial.transform import Rotation
+
+    x = np.radians([0.0, 0.0, 0.0, twist_deg, 74.0, 90.0])
+    th = theta_rad(PAPER, x[None, :])
+    R, u5 = _explicit(th)
+    np.testing.assert_allclose(anatomy.humerus_in_thorax(th), R, rtol=0, atol=1e-12)
+    a = anatomy.angles(PAPER, x)
+    assert a.humeral_elevation_deg[0] < np.degrees(TOL_RAD)
+    assert a.plane_of_elevation_deg[0] == 0.0 and a.isb_axial_rotation_deg[0] == 0.0
+    rotvec = Rotation.from_matrix(R[0]).as_rotvec()
+    assert np.abs(rotvec[[0, 2]]).max() < TOL_RAD  # a turn about Y_t only
+    assert _wrapped_rad(a.humeral_rotation_deg, np.degrees(rotvec[1]))[0] < TOL_RAD
+    # th3 turns the hanging arm about the vertical, forward toward the body: internal, +
+    assert a.humeral_rotation_deg[0] == pytest.approx(twist_deg, abs=1e-9)
+    assert a.forearm_elevation_deg[0] < 1e-6  # the forearm hangs straight too
+
+
+def test_angles_are_read_only_and_computed_once():
+    a = anatomy.angles(PAPER, np.zeros((2, 6)))
+    assert a.humeral_elevation_deg is a.humeral_elevation_deg  # kept once computed
+    with pytest.raises(AttributeError):
+        a.humeral_elevation_deg = np.zeros(2)

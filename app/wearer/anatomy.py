@@ -23,8 +23,9 @@ The chain (app.design.kinematics): u4 = R3 (sin th4, 0, cos th4) and u5 = R3 (si
 cos th5) with R3 = Rz(th0) Rx(th2) Rz(th3), both turning about the frame-3 y axis. R5 is
 measured in the shoulder-side frame (the parallelogram keeps the forearm's angle when R4
 turns), so the **elbow flexion is th4 - th5** (16 deg at the paper's initial pose, Table 2).
-Everything below is written in closed form from the joint angles; the tests recompute it from
-the chain's points (S, elbow, wrist).
+Everything is written in closed form from the joint angles, elementwise (no matrix products),
+each angle computed when it is first read (app.wearer.arm_angles); the tests recompute it from
+the chain's points (S, elbow, wrist) and from rotation matrices built pose by pose.
 """
 
 from __future__ import annotations
@@ -36,78 +37,13 @@ import numpy as np
 from app.core.errors import InputError, choice_error
 from app.design.design import Design
 from app.design.kinematics import as_batch, theta_rad
-
-_EPS = 1e-9
-
-
-@dataclass(frozen=True)
-class Angles:
-    """The wearer's angles at N poses, degrees, each (N,)."""
-
-    elbow_flexion_deg: np.ndarray
-    humeral_elevation_deg: np.ndarray
-    plane_of_elevation_deg: np.ndarray
-    isb_axial_rotation_deg: np.ndarray
-    humeral_rotation_deg: np.ndarray
-    forearm_elevation_deg: np.ndarray  # the forearm's angle from the trunk's downward axis
-    forearm_plane_deg: np.ndarray  # its direction seen from above: 0 lateral, 90 forward
-
-
-def _wrap_deg(a: np.ndarray) -> np.ndarray:
-    return (a + 180.0) % 360.0 - 180.0
-
-
-def humerus_in_thorax(theta: np.ndarray) -> np.ndarray:
-    """R_h/t (N, 3, 3): the humerus axes (columns X_h, Y_h, Z_h) in thorax axes, from the
-    absolute joint angles ``theta`` (N, 6) rad, closed form."""
-    s, c = np.sin(theta), np.cos(theta)
-    s0, s2, s3, s4 = s[:, 0], s[:, 2], s[:, 3], s[:, 4]
-    c0, c2, c3, c4 = c[:, 0], c[:, 2], c[:, 3], c[:, 4]
-    n = theta.shape[0]
-    z, o = np.zeros(n), np.ones(n)
-    # R3 = Rz(th0) Rx(th2) Rz(th3), global axes
-    rz0 = np.stack([c0, -s0, z, s0, c0, z, z, z, o], -1).reshape(n, 3, 3)
-    rx2 = np.stack([o, z, z, z, c2, -s2, z, s2, c2], -1).reshape(n, 3, 3)
-    rz3 = np.stack([c3, -s3, z, s3, c3, z, z, z, o], -1).reshape(n, 3, 3)
-    r3 = rz0 @ rx2 @ rz3
-    # humerus axes in frame-3 coordinates: X_h = (-c4, 0, s4), Y_h = -u4, Z_h = -y3
-    h = np.stack([-c4, -s4, z, z, z, -o, s4, -c4, z], -1).reshape(n, 3, 3)
-    thorax = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # columns X_t Y_t Z_t
-    return thorax.T @ r3 @ h
+from app.wearer.arm_angles import Angles, humerus_in_thorax  # noqa: F401 - here for callers
 
 
 def angles(design: Design, dtheta_rad: np.ndarray | list | tuple) -> Angles:
-    """The wearer's angles (degrees) at increments ``dtheta_rad`` (6,) or (N, 6) of ``design``."""
-    th = theta_rad(design, as_batch(dtheta_rad))
-    s, c = np.sin(th), np.cos(th)
-    r = humerus_in_thorax(th)
-    cos_el = np.clip(r[:, 1, 1], -1.0, 1.0)  # Y_h . Y_t = -u4 . (-z)
-    elevation = np.degrees(np.arccos(cos_el))
-    sin_el = np.sqrt(np.maximum(1.0 - cos_el * cos_el, 0.0))
-    lifted = sin_el > _EPS
-    # column Y_h = (sa sb, cb, ca sb) and row Y_t = (sb sg, cb, -sb cg) with sb = -sin(elevation)
-    plane = np.where(lifted, np.degrees(np.arctan2(-r[:, 0, 1], -r[:, 2, 1])), 0.0)
-    axial = np.degrees(np.arctan2(-r[:, 1, 0], r[:, 1, 2]))
-    hanging_twist = np.degrees(np.arctan2(r[:, 0, 2], r[:, 0, 0]))  # R = Ry(plane + axial)
-    axial = np.where(lifted, axial, hanging_twist)
-    # forearm direction u5: its vertical component s2 s3 s5 + c2 c5 (as for u4), and its
-    # horizontal direction from the same rotation
-    s5, c5 = s[:, 5], c[:, 5]
-    u5_z = s[:, 2] * s[:, 3] * s5 + c[:, 2] * c5
-    rz3_x = c[:, 3] * s5
-    rz3_y = s[:, 3] * s5
-    rx_y = c[:, 2] * rz3_y - s[:, 2] * c5
-    u5_x = c[:, 0] * rz3_x - s[:, 0] * rx_y
-    u5_y = s[:, 0] * rz3_x + c[:, 0] * rx_y
-    return Angles(
-        elbow_flexion_deg=np.degrees(th[:, 4] - th[:, 5]),
-        humeral_elevation_deg=elevation,
-        plane_of_elevation_deg=plane,
-        isb_axial_rotation_deg=np.where(lifted, axial, 0.0),
-        humeral_rotation_deg=_wrap_deg(np.where(lifted, plane + axial, axial)),
-        forearm_elevation_deg=np.degrees(np.arccos(np.clip(-u5_z, -1.0, 1.0))),
-        forearm_plane_deg=np.degrees(np.arctan2(u5_x, -u5_y)),
-    )
+    """The wearer's angles (degrees) at increments ``dtheta_rad`` (6,) or (N, 6) of ``design``
+    (each computed when first read, see :class:`Angles`)."""
+    return Angles(theta_rad(design, as_batch(dtheta_rad)))
 
 
 # ---- normal active range of motion ----------------------------------------------------------
@@ -210,28 +146,41 @@ def rom_table(which: str | RangeOfMotion | None = None) -> RangeOfMotion:
 ROM_CHECKS = ("elbow_flexion", "humeral_elevation")
 
 
+def _elbow_outside(table: RangeOfMotion, a: Angles) -> np.ndarray:
+    lo, hi = table.elbow_flexion_deg
+    return (a.elbow_flexion_deg < lo) | (a.elbow_flexion_deg > hi)
+
+
+def _elevation_outside(table: RangeOfMotion, a: Angles) -> np.ndarray:
+    return a.humeral_elevation_deg > table.elevation_limit_deg(a.plane_of_elevation_deg)
+
+
+def _violations(table: RangeOfMotion, a: Angles) -> dict[str, np.ndarray]:
+    rot = a.humeral_rotation_deg
+    return {
+        "elbow_flexion": _elbow_outside(table, a),
+        "humeral_elevation": _elevation_outside(table, a),
+        "humeral_rotation": (rot > table.medial_rotation_deg) | (rot < -table.lateral_rotation_deg),
+    }
+
+
 def rom_violations(
     design: Design, dtheta_rad, rom: str | RangeOfMotion | None = None
 ) -> dict[str, np.ndarray]:
     """Per check in ROM_CHECKS, (N,) bool: True where the pose is outside the normal range.
     'humeral_rotation' is added for information (outside the range measured in abduction;
     not part of :func:`within_rom`, see ROM_CHECKS)."""
-    table = rom_table(rom)
-    a = angles(design, dtheta_rad)
-    lo, hi = table.elbow_flexion_deg
-    elbow = (a.elbow_flexion_deg < lo) | (a.elbow_flexion_deg > hi)
-    elevation = a.humeral_elevation_deg > table.elevation_limit_deg(a.plane_of_elevation_deg)
-    rot = a.humeral_rotation_deg
-    rotation = (rot > table.medial_rotation_deg) | (rot < -table.lateral_rotation_deg)
-    return {"elbow_flexion": elbow, "humeral_elevation": elevation, "humeral_rotation": rotation}
+    return _violations(rom_table(rom), angles(design, dtheta_rad))
 
 
 def within_rom(design: Design, dtheta_rad, rom: str | RangeOfMotion | None = None) -> np.ndarray:
     """(N,) bool: True where a wearer can take the pose (every check of ROM_CHECKS within the
     normal active range of ``rom``, see :func:`rom_table`). ``dtheta_rad``: (6,) or (N, 6) rad.
-    This is the function a sampler keeps to."""
-    v = rom_violations(design, dtheta_rad, rom)
-    return ~(v["elbow_flexion"] | v["humeral_elevation"])
+    This is the function a sampler keeps to. It reads the three angles the checks need (elbow
+    flexion, humeral elevation, plane of elevation) and no other."""
+    table = rom_table(rom)
+    a = angles(design, dtheta_rad)
+    return ~(_elbow_outside(table, a) | _elevation_outside(table, a))
 
 
 def check_within_rom(
@@ -240,8 +189,11 @@ def check_within_rom(
     """Raise InputError naming the first pose outside the range of motion, the angle and the
     range (for a trajectory a wearer is to follow)."""
     table = rom_table(rom)
-    v = rom_violations(design, dtheta_rad, table)
     a = angles(design, dtheta_rad)
+    v = {
+        "elbow_flexion": _elbow_outside(table, a),
+        "humeral_elevation": _elevation_outside(table, a),
+    }
     for check in ROM_CHECKS:
         bad = np.flatnonzero(v[check])
         if bad.size == 0:
@@ -301,9 +253,8 @@ def rom_note(
         return None
     i = int(bad[0])
     pose = dtheta[i : i + 1]
-    v = rom_violations(design, pose, table)
     a = angles(design, pose)
-    if v["elbow_flexion"][0]:
+    if _elbow_outside(table, a)[0]:
         lo, hi = table.elbow_flexion_deg
         why = f"elbow flexion {a.elbow_flexion_deg[0]:.1f} deg, outside [{lo:g}, {hi:g}] deg"
     else:
@@ -401,8 +352,7 @@ def _elevation_intervals(
     """Where the humeral elevation is within its limit along joint ``joint`` in [lo, hi]."""
 
     def ok(values: np.ndarray) -> np.ndarray:  # the elevation check of rom_violations
-        a = angles(design, _with_joint(x, joint, values))
-        return a.humeral_elevation_deg <= table.elevation_limit_deg(a.plane_of_elevation_deg)
+        return ~_elevation_outside(table, angles(design, _with_joint(x, joint, values)))
 
     def edge(a: float, b: float, ok_a: bool) -> float:
         """The wearable side of the boundary between a and b (ok(a) = ok_a != ok(b)), to
