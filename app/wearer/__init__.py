@@ -14,16 +14,16 @@ from __future__ import annotations
 import numpy as np
 
 from app.design.design import Design
-from app.design.kinematics import as_batch
 from app.wearer import anatomy, cuffs, moments, shoulder
 from app.wearer.anatomy import RangeOfMotion, within_rom
 from app.wearer.cuffs import Cuffs
+from app.wearer.poses import Poses
 
-__all__ = ["Cuffs", "RangeOfMotion", "wearer_report", "within_rom"]
+__all__ = ["Cuffs", "Poses", "RangeOfMotion", "wearer_report", "within_rom"]
 
 
 def _rounded(values: np.ndarray, decimals: int) -> list:
-    return [float(v) for v in np.round(np.asarray(values, dtype=float), decimals) + 0.0]
+    return (np.round(np.asarray(values, dtype=float), decimals) + 0.0).tolist()  # floats
 
 
 def _relief(unassisted: np.ndarray, assisted: np.ndarray) -> dict[str, float | None]:
@@ -50,28 +50,29 @@ def wearer_report(
     over the poses (%), the misalignment of the shoulder centres (mm) and the cuffs' forces (N),
     pressures (kPa) and areas (mm^2) with the device supporting the arm as in ``cuff_mode``
     ('device': motors on, the default; 'springs_only'), the shoulder fitted as ``fitted``
-    ('rest' or 'initial', app.wearer.shoulder)."""
-    dtheta = as_batch(dtheta_rad)
+    ('rest' or 'initial', app.wearer.shoulder). ``dtheta_rad`` may be app.wearer.poses.Poses
+    (the caller's kinematics then shared)."""
+    poses = Poses.of(design, dtheta_rad)  # each part computed once, shared by the sections
     table = anatomy.rom_table(rom)
     cuff_set = Cuffs() if cuff_set is None else cuff_set
-    a = anatomy.angles(design, dtheta)
+    a = poses.angles
     loads = {
-        "unassisted": moments.unassisted(design, dtheta),
-        "springs_only": moments.springs_only(design, dtheta),
-        "device": moments.device(design, dtheta),
+        "unassisted": moments.unassisted(design, poses),
+        "springs_only": moments.springs_only(design, poses),
+        "device": moments.device(design, poses),
     }
-    mis = shoulder.misalignment(design, dtheta, fitted).mm
-    cl = cuffs.cuff_loads(design, dtheta, cuff_set, mode=cuff_mode, fitted=fitted)
+    mis = shoulder.misalignment(design, poses, fitted).mm
+    cl = cuffs.cuff_loads(design, poses, cuff_set, mode=cuff_mode, fitted=fitted)
     up_mm, fore_mm = cuff_set.positions_mm(design)
     doc: dict = {
         "units": "deg, N*mm, N, kPa, mm, mm^2",
-        "poses": len(dtheta),
+        "poses": len(poses),
         "elbow_flexion_deg": _rounded(a.elbow_flexion_deg, 4),
         "humeral_elevation_deg": _rounded(a.humeral_elevation_deg, 4),
         "plane_of_elevation_deg": _rounded(a.plane_of_elevation_deg, 4),
         "humeral_rotation_deg": _rounded(a.humeral_rotation_deg, 4),
         "forearm_elevation_deg": _rounded(a.forearm_elevation_deg, 4),
-        "within_rom": [bool(v) for v in anatomy.within_rom(design, dtheta, table)],
+        "within_rom": [bool(v) for v in anatomy.within_rom(design, poses, table)],
         "rom": table.to_dict(),
     }
     for part in ("shoulder", "elbow"):

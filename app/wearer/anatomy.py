@@ -38,11 +38,14 @@ from app.core.errors import InputError, choice_error
 from app.design.design import Design
 from app.design.kinematics import as_batch, theta_rad
 from app.wearer.arm_angles import Angles, humerus_in_thorax  # noqa: F401 - here for callers
+from app.wearer.poses import Poses
 
 
-def angles(design: Design, dtheta_rad: np.ndarray | list | tuple) -> Angles:
-    """The wearer's angles (degrees) at increments ``dtheta_rad`` (6,) or (N, 6) of ``design``
-    (each computed when first read, see :class:`Angles`)."""
+def angles(design: Design, dtheta_rad) -> Angles:
+    """The wearer's angles (degrees) at increments ``dtheta_rad`` (6,) or (N, 6) of ``design``,
+    or app.wearer.poses.Poses (then its own), each computed when first read (:class:`Angles`)."""
+    if isinstance(dtheta_rad, Poses):
+        return Poses.of(design, dtheta_rad).angles
     return Angles(theta_rad(design, as_batch(dtheta_rad)))
 
 

@@ -75,12 +75,13 @@ class Angles:
         return self._sincos(4)
 
     @cached_property
-    def _u4(self) -> tuple:  # the upper arm's direction, S to the elbow, global (x, y, z)
+    def upper_arm(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The upper arm's direction u4 (S to the elbow), global axes: (x, y, z), each (N,)."""
         return _in_global(self._r3, *self._th4)
 
     @cached_property
     def _cos_elevation(self) -> np.ndarray:  # Y_h . Y_t = -u4 . z
-        return np.clip(-self._u4[2], -1.0, 1.0)
+        return np.clip(-self.upper_arm[2], -1.0, 1.0)
 
     @cached_property
     def _lifted(self) -> np.ndarray:  # where the plane of elevation is defined
@@ -111,7 +112,7 @@ class Angles:
     @cached_property
     def plane_of_elevation_deg(self) -> np.ndarray:
         # column Y_h = (sa sb, cb, ca sb) with sb = -sin(elevation): atan2(u4 . x, -u4 . y)
-        x, y, _ = self._u4
+        x, y, _ = self.upper_arm
         return np.where(self._lifted, np.degrees(np.arctan2(x, -y)), 0.0)
 
     @cached_property
@@ -144,7 +145,7 @@ def humerus_in_thorax(theta: np.ndarray) -> np.ndarray:
     a = Angles(theta)
     s4, c4 = a._th4
     xh = _in_global(a._r3, -c4, s4)
-    yh = tuple(-v for v in a._u4)
+    yh = tuple(-v for v in a.upper_arm)
     zh = _elbow_axis(a._r3)
     out = np.empty((len(theta), 3, 3))
     for j, (x, y, z) in enumerate((xh, yh, zh)):  # thorax axes: X_t = x, Y_t = z, Z_t = -y

@@ -40,8 +40,8 @@ import numpy as np
 from app.core.errors import InputError
 from app.core.units import MM
 from app.design.design import Design
-from app.design.kinematics import as_batch, forward, theta_rad
 from app.wearer import moments, shoulder
+from app.wearer.poses import Poses
 
 MODES = ("springs_only", "device")
 
@@ -202,15 +202,13 @@ def support(
     design: Design, dtheta_rad, mode: str = "springs_only"
 ) -> tuple[np.ndarray, np.ndarray]:
     """The device's support on the arm: (moment about S (N, 3), elbow flexion moment (N,)), N*m:
-    what gravity asks less what the wearer supplies in ``mode`` ('springs_only' or 'device')."""
+    what gravity asks less what the wearer supplies in ``mode`` ('springs_only' or 'device').
+    ``dtheta_rad``: (6,) or (N, 6) rad, or app.wearer.poses.Poses."""
     if mode not in MODES:
         raise InputError("mode", mode, f"one of {', '.join(repr(m) for m in MODES)}")
-    un = moments.unassisted(design, dtheta_rad)
-    worn = (
-        moments.springs_only(design, dtheta_rad)
-        if mode == "springs_only"
-        else moments.device(design, dtheta_rad)
-    )
+    p = Poses.of(design, dtheta_rad)
+    un = moments.unassisted(design, p)
+    worn = moments.springs_only(design, p) if mode == "springs_only" else moments.device(design, p)
     return un.shoulder_nm - worn.shoulder_nm, un.elbow_nm - worn.elbow_nm
 
 
@@ -224,12 +222,13 @@ def cuff_loads(
 ) -> CuffLoads:
     """Each cuff's force at poses (6,) or (N, 6) rad: the support's share in equilibrium with
     the device's support (``mode``), plus, if ``misaligned``, the misalignment's share (the
-    shoulder fitted as ``fitted``, app.wearer.shoulder)."""
+    shoulder fitted as ``fitted``, app.wearer.shoulder). ``dtheta_rad`` may be a Poses
+    (app.wearer.poses): the kinematics and loads kept there are used."""
     cuffs = Cuffs() if cuffs is None else cuffs
     up_mm, fore_mm = cuffs.positions_mm(design)
-    dtheta = as_batch(dtheta_rad)
-    m_sup, e_sup = support(design, dtheta, mode)
-    kin = forward(design, theta_rad(design, dtheta))
+    poses = Poses.of(design, dtheta_rad)
+    m_sup, e_sup = support(design, poses, mode)
+    kin = poses.kinematics
     mm = MM
     u4 = (kin.elbow - kin.S) / (design.l4 * mm)
     u5 = (kin.com_forearm - kin.elbow) / (design.a5 * mm)
@@ -237,7 +236,7 @@ def cuff_loads(
     r_u = up_mm * mm * u4  # from S
     r_fe = fore_mm * mm * u5  # from the elbow
     r_f = design.l4 * mm * u4 + r_fe
-    n = len(dtheta)
+    n = len(poses)
     rho = cuffs.upper_arm_circumference_mm * mm / (2.0 * np.pi)  # the arm's radius, m
     A = np.zeros((n, 6, 7))
     A[:, 0:3, 0:3] = _cross_matrix(r_u)
@@ -253,7 +252,7 @@ def cuff_loads(
     residual = np.linalg.norm(np.einsum("nij,nj->ni", A, x) - b, axis=1)
     if misaligned:
         k = cuffs.stiffness_n_per_mm * 1e3  # N/m
-        delta = shoulder.misalignment(design, dtheta, fitted).offset_m
+        delta = shoulder.misalignment(design, poses, fitted).offset_m
         mis_u = -k * (delta - np.einsum("ni,ni->n", delta, u4)[:, None] * u4)
         mis_f = -k * (delta - np.einsum("ni,ni->n", delta, u5)[:, None] * u5)
     else:

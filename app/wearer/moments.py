@@ -25,15 +25,16 @@ Wearable Technol 2022 (field study): anterior deltoid -3.2 %MVC overall.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from app.core.units import NMM_PER_NM
 from app.design import bodies
 from app.design.design import Design
-from app.design.kinematics import as_batch, forward, theta_rad
+from app.design.kinematics import Kinematics, forward
 from app.model import statics
-from app.model.evaluate import evaluate, within_limits
+from app.wearer.poses import Poses
 
 
 @dataclass(frozen=True)
@@ -44,29 +45,36 @@ class WearerLoad:
     shoulder_nm: np.ndarray
     elbow_nm: np.ndarray
 
-    @property
+    @cached_property
     def shoulder_magnitude_nmm(self) -> np.ndarray:
-        """|M| about S, N*mm, (N,)."""
+        """|M| about S, N*mm, (N,) (computed once: a report reads it several times)."""
         return np.linalg.norm(self.shoulder_nm, axis=1) * NMM_PER_NM
 
-    @property
+    @cached_property
     def elbow_magnitude_nmm(self) -> np.ndarray:
         """|elbow flexion moment|, N*mm, (N,)."""
         return np.abs(self.elbow_nm) * NMM_PER_NM
 
 
-def shoulder_axes(design: Design, theta: np.ndarray) -> np.ndarray:
-    """A (N, 3, 3): columns the unit axes of R2 (x of frame 0), R3 (z of frame 2) and R4 (y of
-    frame 3), global frame, at absolute angles ``theta`` (N, 6) rad."""
-    T = forward(design, theta).T_base_frame
+def _axes(kin: Kinematics) -> np.ndarray:
+    T = kin.T_base_frame
     return np.stack([T[:, 0, :3, 0], T[:, 2, :3, 2], T[:, 3, :3, 1]], axis=-1)
 
 
-def from_joint_torques(design: Design, theta: np.ndarray, tau_nm: np.ndarray) -> WearerLoad:
+def shoulder_axes(design: Design, theta: np.ndarray) -> np.ndarray:
+    """A (N, 3, 3): columns the unit axes of R2 (x of frame 0), R3 (z of frame 2) and R4 (y of
+    frame 3), global frame, at absolute angles ``theta`` (N, 6) rad."""
+    return _axes(forward(design, theta))
+
+
+def from_joint_torques(
+    design: Design, theta: np.ndarray, tau_nm: np.ndarray, axes: np.ndarray | None = None
+) -> WearerLoad:
     """The wearer's load for exoskeleton joint torques ``tau_nm`` (N, 6) in the holding-torque
-    convention (what must be supplied about each joint), at absolute angles ``theta`` (N, 6)."""
+    convention (what must be supplied about each joint), at absolute angles ``theta`` (N, 6);
+    ``axes``: :func:`shoulder_axes` at them if already known."""
     generalised = np.stack([tau_nm[:, 2], tau_nm[:, 3], tau_nm[:, 4] + tau_nm[:, 5]], axis=-1)
-    A = shoulder_axes(design, theta)
+    A = shoulder_axes(design, theta) if axes is None else axes
     M = np.linalg.solve(np.swapaxes(A, 1, 2), generalised[..., None])[..., 0]
     return WearerLoad(shoulder_nm=M, elbow_nm=-tau_nm[:, 5])
 
@@ -81,37 +89,44 @@ def _arm_and_payload_holding(design: Design, theta: np.ndarray) -> np.ndarray:
     return out
 
 
-def _poses(design: Design, dtheta_rad) -> tuple[np.ndarray, np.ndarray]:
-    dtheta = within_limits(design, as_batch(dtheta_rad))
-    return dtheta, theta_rad(design, dtheta)
+def _load(p: Poses, tau_nm: np.ndarray) -> WearerLoad:
+    """from_joint_torques at the poses ``p`` (checked against Table 2), the axes kept."""
+    theta = p.checked_theta
+    axes = p.once("shoulder_axes", lambda: _axes(p.kinematics))
+    return from_joint_torques(p.design, theta, tau_nm, axes)
 
 
 def unassisted(design: Design, dtheta_rad) -> WearerLoad:
-    """No device: the wearer holds the arm and the payload (at the hand, Q) alone."""
-    _, th = _poses(design, dtheta_rad)
-    return from_joint_torques(design, th, _arm_and_payload_holding(design, th))
+    """No device: the wearer holds the arm and the payload (at the hand, Q) alone.
+    ``dtheta_rad``: (6,) or (N, 6) rad, or app.wearer.poses.Poses (then kept there)."""
+    p = Poses.of(design, dtheta_rad)
+    return p.once("unassisted", lambda: _load(p, _arm_and_payload_holding(design, p.checked_theta)))
 
 
 def springs_only(design: Design, dtheta_rad) -> WearerLoad:
     """The device worn with its motors off: the wearer supplies what R2..R5 still need after
     the springs (the balanced torques: arm, payload and the device's own links and motors,
     less the springs at R4 and R5), mapped to the wearer's joints."""
-    dtheta, th = _poses(design, dtheta_rad)
-    return from_joint_torques(design, th, evaluate(design, dtheta).balanced)
+    p = Poses.of(design, dtheta_rad)
+    return p.once("springs_only", lambda: _load(p, p.evaluation.balanced))
 
 
 def device(design: Design, dtheta_rad, motor_limits_nm: np.ndarray | None = None) -> WearerLoad:
     """Motors on. The motors at R2..R5 supply the balanced torques, up to ``motor_limits_nm``
     ((4,) N*m, R2..R5; None: unlimited, then the wearer supplies nothing statically); the
     wearer supplies what is past a limit."""
-    dtheta, th = _poses(design, dtheta_rad)
-    balanced = evaluate(design, dtheta).balanced
-    left = np.zeros_like(balanced)
-    if motor_limits_nm is not None:
-        lim = np.asarray(motor_limits_nm, dtype=float).reshape(4)
-        motor = np.clip(balanced[:, 2:6], -lim, lim)
-        left[:, 2:6] = balanced[:, 2:6] - motor
-    return from_joint_torques(design, th, left)
+    p = Poses.of(design, dtheta_rad)
+
+    def compute() -> WearerLoad:
+        balanced = p.evaluation.balanced
+        left = np.zeros_like(balanced)
+        if motor_limits_nm is not None:
+            lim = np.asarray(motor_limits_nm, dtype=float).reshape(4)
+            motor = np.clip(balanced[:, 2:6], -lim, lim)
+            left[:, 2:6] = balanced[:, 2:6] - motor
+        return _load(p, left)
+
+    return p.once("device", compute) if motor_limits_nm is None else compute()
 
 
 def relief_pct(unassisted_nmm: np.ndarray, assisted_nmm: np.ndarray) -> np.ndarray:
@@ -126,9 +141,8 @@ def relief_pct(unassisted_nmm: np.ndarray, assisted_nmm: np.ndarray) -> np.ndarr
 def task_relief(design: Design, dtheta_rad) -> dict[str, dict[str, float]]:
     """Relief over a task (poses (N, 6) rad) in %, of the mean and of the peak magnitude, for
     the shoulder and the elbow, springs only and with the motors on (unlimited)."""
-    un = unassisted(design, dtheta_rad)
-    so = springs_only(design, dtheta_rad)
-    dev = device(design, dtheta_rad)
+    p = Poses.of(design, dtheta_rad)
+    un, so, dev = unassisted(design, p), springs_only(design, p), device(design, p)
     out: dict[str, dict[str, float]] = {}
     for part in ("shoulder", "elbow"):
         base = getattr(un, f"{part}_magnitude_nmm")

@@ -32,6 +32,7 @@ misalignment, and with it the cuffs' forces, depend on this choice: say which on
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,7 +42,8 @@ from app.core.units import MM
 from app.design.body import body_height_m
 from app.design.design import Design
 from app.design.kinematics import as_batch, forward, theta_rad
-from app.wearer.anatomy import humerus_in_thorax
+from app.wearer.arm_angles import Angles
+from app.wearer.poses import Poses
 
 GIRDLE_LENGTH_M = 0.170  # at a body height of 1.8 m (an assumption, see the module)
 _REFERENCE_HEIGHT_M = 1.8
@@ -76,26 +78,40 @@ def _girdle_rad(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def sternoclavicular_m(design: Design, fitted: str = "initial") -> np.ndarray:
     """The wearer's sternoclavicular joint (3,), m, global frame, for a fitting (see the module)."""
+    return _sternoclavicular_m(design, _fitting(fitted)).copy()
+
+
+def _fitting(fitted: str) -> str:
     if fitted not in FITTINGS:
         raise InputError("fitted", fitted, f"one of {', '.join(repr(f) for f in FITTINGS)}")
+    return fitted
+
+
+@functools.lru_cache(maxsize=32)
+def _sternoclavicular_m(design: Design, fitted: str) -> np.ndarray:
+    """sternoclavicular_m, kept per design and fitting (it is the same at every pose: the
+    kinematics of the initial pose, once rather than at every pose of a drag)."""
     th = np.radians(np.asarray(design.theta0_deg, dtype=float))[None, :]
     s0 = forward(design, th).S[0]  # R0, R1 (and the arm) at their initial angles
     e, p = _girdle_rad(th) if fitted == "initial" else (np.zeros(1), np.zeros(1))
-    return s0 - girdle_length_m(design) * _lever(e, p)[0]
+    out = s0 - girdle_length_m(design) * _lever(e, p)[0]
+    out.setflags(write=False)
+    return out
 
 
 def signed_elevation_deg(theta: np.ndarray) -> np.ndarray:
     """Humeral elevation, deg, + with the elbow in front of the frontal plane, - behind."""
-    r = humerus_in_thorax(theta)
-    elevation = np.degrees(np.arccos(np.clip(r[:, 1, 1], -1.0, 1.0)))
-    forward_component = -r[:, 0, 1]  # the upper arm (-Y_h) along the thorax's X_t
+    a = Angles(theta)
+    elevation = a.humeral_elevation_deg
+    forward_component = a.upper_arm[0]  # the upper arm along the thorax's X_t (global x)
     return np.where(forward_component < 0, -elevation, elevation)
 
 
 def centre_m(design: Design, theta: np.ndarray, fitted: str = "initial") -> np.ndarray:
     """The wearer's glenohumeral centre (N, 3), m, global frame, at absolute angles ``theta``."""
+    sc = _sternoclavicular_m(design, _fitting(fitted))
     e, p = _girdle_rad(theta)
-    return sternoclavicular_m(design, fitted) + girdle_length_m(design) * _lever(e, p)
+    return sc + girdle_length_m(design) * _lever(e, p)
 
 
 @dataclass(frozen=True)
@@ -111,9 +127,13 @@ class Misalignment:
 
 
 def misalignment(design: Design, dtheta_rad, fitted: str = "initial") -> Misalignment:
-    """The wearer's glenohumeral centre against the device's S at increments (6,) or (N, 6) rad."""
-    th = theta_rad(design, as_batch(dtheta_rad))
-    return Misalignment(centre_m(design, th, fitted) - forward(design, th).S)
+    """The wearer's glenohumeral centre against the device's S at increments (6,) or (N, 6) rad
+    (or app.wearer.poses.Poses, then kept there)."""
+    p = Poses.of(design, dtheta_rad)
+    return p.once(
+        f"misalignment {fitted}",
+        lambda: Misalignment(centre_m(design, p.theta, fitted) - p.kinematics.S),
+    )
 
 
 # ---- follow the shoulder ----------------------------------------------------------------------

@@ -20,12 +20,11 @@ import numpy as np
 import viser
 
 from app.core.errors import ExoProtoError
-from app.design.kinematics import forward, theta_rad
 from app.ui.readouts.common import error_html
 from app.ui.readouts.wearer import PRESSURE_RGB, follow_html, wearer_html
 from app.ui.state import AppContext, Guard, PrototypeState, Update
 from app.ui.wearer_scene import WearerScene
-from app.wearer import Cuffs, shoulder, wearer_report
+from app.wearer import Cuffs, Poses, shoulder, wearer_report
 from app.wearer.anatomy import rom_table
 
 FOLLOW_LABEL = "Follow the shoulder (R0, R1)"
@@ -134,12 +133,11 @@ class WearerPanel:
 
     def _compute(self, s: PrototypeState) -> tuple:
         d = s.design
-        x = np.radians(s.dtheta_deg)
-        doc = wearer_report(d, x, cuff_set=self.cuff_set)
+        poses = Poses(d, np.radians(s.dtheta_deg))  # one kinematics for the report and the scene
+        doc = wearer_report(d, poses, cuff_set=self.cuff_set)
         limit = float(rom_table(None).elevation_limit_deg(doc["plane_of_elevation_deg"][0]))
-        th = theta_rad(d, x[None, :])
-        kin = forward(d, th)
-        centre = shoulder.centre_m(d, th)[0]
+        kin = poses.kinematics
+        centre = shoulder.centre_m(d, poses.theta)[0]
         S, E = kin.S[0], kin.elbow[0]
         u4 = (E - S) / np.linalg.norm(E - S)
         u5 = kin.com_forearm[0] - E
