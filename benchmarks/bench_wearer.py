@@ -12,7 +12,11 @@ Prints, in one run, with the machine (CPU, cores, load) first:
    a child process (the before route is the package as it was at commit ``BEFORE_COMMIT``,
    taken from git into a temporary folder; skipped without git), on the same poses;
 3. with ``--command``: ``python -m app torques --trajectory F --out G`` on a 1,000,000-row
-   trajectory (with time) before and after, the same way (children, the old package from git).
+   trajectory (with time) before and after, the same way (children, the old package from git);
+4. with ``--events N`` (N > 0): the browser app's slider events (``PrototypeApp.apply`` of a
+   joint change, one every 10 ms, no browser connected), median and p95, with the Wearer
+   tab's worker at its ``MIN_INTERVAL_S`` and with the worker held back (the interval set to
+   hours for that round), rounds taking turns: what the throttle costs the events.
 
 The machine is shared: the best of ``--repeats`` rounds is reported (the routes taking turns).
 
@@ -266,12 +270,60 @@ def bench_command(trees: dict[str, Path], rows: int, repeats: int) -> None:
     print(f"  torques --trajectory ({rows:,} rows, with t) --out: {line}{ratio}")
 
 
+# ---- 4. slider events beside the worker ------------------------------------------------------
+def bench_events(design: Design, events: int, rounds: int) -> None:
+    import contextlib
+    import io
+    import statistics
+
+    import app.ui.panels.wearer as panel
+    from app.ui.server import serve
+
+    interval = panel.MIN_INTERVAL_S
+    with contextlib.redirect_stdout(io.StringIO()):
+        _server, proto = serve(design, host="127.0.0.1", port=0, block=False)
+    rng = np.random.default_rng(0)
+    lo, hi = design.dtheta_min_deg, design.dtheta_max_deg
+
+    def run(n: int) -> list[float]:
+        times = []
+        for _ in range(n):
+            i = int(rng.integers(0, 6))
+            v = float(np.round(rng.uniform(lo[i], hi[i]), 1))
+            t0 = time.perf_counter()
+            proto.apply(lambda s, i=i, v=v: s.with_joint(i, v))
+            times.append((time.perf_counter() - t0) * 1e3)
+            time.sleep(0.01)
+        return times
+
+    try:
+        run(50)  # warm
+        got: dict[str, list[float]] = {"worker": [], "worker held back": []}
+        for rep in range(rounds):
+            labels = list(got) if rep % 2 == 0 else list(got)[::-1]
+            for label in labels:
+                panel.MIN_INTERVAL_S = interval if label == "worker" else 3600.0
+                with proto.wearer._cond:
+                    proto.wearer._cond.notify_all()
+                if label == "worker":
+                    proto.wearer.wait()
+                time.sleep(0.2)
+                got[label].append(statistics.median(run(events)))
+    finally:
+        panel.MIN_INTERVAL_S = interval
+        proto.close()
+    line = "   ".join(f"{k}: {min(v):5.2f} ms (rounds {', '.join(f'{x:.2f}' for x in v)})"
+                       for k, v in got.items())  # fmt: skip
+    print(f"  apply per joint event, median of {events}, MIN_INTERVAL_S = {interval:g} s: {line}")
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", type=int, default=1_000_000, help="poses for the angles")
     parser.add_argument("--repeats", type=int, default=5, help="rounds (best reported)")
     parser.add_argument("--poses", type=int, default=300, help="poses for the worker's call")
     parser.add_argument("--command", action="store_true", help="also the torques command")
+    parser.add_argument("--events", type=int, default=0, help="slider events per round (4.)")
     args = parser.parse_args(argv)
     print(f"machine: {machine()}", flush=True)
     design = Design.paper()
@@ -291,6 +343,9 @@ def main(argv: list[str] | None = None) -> None:
         if args.command:
             print("3. the command line", flush=True)
             bench_command(trees, args.rows, 2)
+    if args.events > 0:
+        print("4. slider events beside the Wearer tab's worker (in this process)", flush=True)
+        bench_events(design, args.events, max(args.repeats // 2, 1) * 2)
     print(f"load average now: {machine().rsplit('load average ', 1)[1]}")
 
 
