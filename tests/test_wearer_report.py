@@ -113,3 +113,46 @@ def test_command_refusals(tmp_path):
         _run("--dtheta", "0", "0", "0", "0", "0", "10")
     with pytest.raises(InputError, match="rom = 'child' is invalid"):
         _run("--rom", "child")
+
+
+def test_shared_poses_give_the_same_numbers():
+    """app.wearer.poses.Poses only keeps what is computed: every function gives the same bits
+    with it as with the bare increments (each of which recomputes everything), and poses of
+    another design are refused."""
+    from app.wearer import Poses, cuffs, moments, shoulder
+
+    x = np.radians([[0, 0, 0, 0, 0, 0], [-5, -10, -20, -40, -20, -10], [10, 5, 30, 60, 40, -90]])
+    p = Poses(PAPER, x)
+    assert wearer_report(PAPER, p) == wearer_report(PAPER, x)
+    for f in (moments.unassisted, moments.springs_only, moments.device):
+        a, b = f(PAPER, p), f(PAPER, x)
+        assert np.array_equal(a.shoulder_nm, b.shoulder_nm) and np.array_equal(
+            a.elbow_nm, b.elbow_nm
+        )
+    limited = moments.device(PAPER, p, motor_limits_nm=[1.0, 1.0, 1.0, 1.0])  # not the kept one
+    assert np.array_equal(
+        limited.shoulder_nm, moments.device(PAPER, x, motor_limits_nm=[1.0] * 4).shoulder_nm
+    )
+    assert not np.array_equal(limited.shoulder_nm, moments.device(PAPER, p).shoulder_nm)
+    for fitted in ("rest", "initial"):
+        assert np.array_equal(
+            shoulder.misalignment(PAPER, p, fitted).offset_m,
+            shoulder.misalignment(PAPER, x, fitted).offset_m,
+        )
+    a, b = cuffs.cuff_loads(PAPER, p, mode="device"), cuffs.cuff_loads(PAPER, x, mode="device")
+    assert np.array_equal(a.upper_n, b.upper_n) and np.array_equal(a.fore_n, b.fore_n)
+    with pytest.raises(InputError, match="poses of another design"):
+        moments.unassisted(PAPER.replace(l4=300.0), p)
+
+
+def test_sternoclavicular_joint_kept_but_not_shared():
+    from app.wearer import shoulder
+
+    a = shoulder.sternoclavicular_m(PAPER)
+    a[:] = 0.0  # the caller's copy
+    b = shoulder.sternoclavicular_m(PAPER)
+    assert np.abs(b).max() > 0.05
+    other = shoulder.sternoclavicular_m(PAPER.replace(l4=300.0))
+    assert not np.array_equal(other, b)  # kept per design
+    with pytest.raises(InputError, match="fitted"):
+        shoulder.sternoclavicular_m(PAPER, "standing")
