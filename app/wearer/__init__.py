@@ -7,6 +7,9 @@ mm. Modules:
   motors on) and the relief
 - :mod:`app.wearer.shoulder`: the glenohumeral centre's rhythm, misalignment, follow mode
 - :mod:`app.wearer.cuffs`: the cuffs' forces and pressures
+- :mod:`app.wearer.arm_angles`: the angles' closed form (elementwise, each computed when read)
+- :mod:`app.wearer.poses`: ``Poses``, the kinematics and loads of some poses kept for the
+  functions above to share (what ``wearer_report`` and the browser's Wearer tab pass them)
 """
 
 from __future__ import annotations
