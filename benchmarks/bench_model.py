@@ -11,8 +11,11 @@ Prints, in one run, with the machine (CPU, cores, load) first:
    virtual-work routine (complex-step derivative of ``statics.potential_energy``, one pose per
    call); the line says which, and how well it agrees with ``evaluate``;
 3. the ratios of both paths to it;
-4. (issue 10) the statics with every mass (examples/realistic.json + a 1.5 kg payload) and the
-   inverse dynamics as ``evaluate(design, dq, velocity, acceleration).inertial`` runs it
+4. (issues 10, 21) ``evaluate`` with ``.holding`` and ``.balanced`` read on the design with every
+   mass (examples/realistic.json + a 1.5 kg payload) beside the paper's design (alternating
+   repetitions, fresh poses each) and beside the per-pose Pinocchio computeGeneralizedGravity loop
+   on that design (``--only-masses`` runs this part alone); then the inverse dynamics as
+   ``evaluate(design, dq, velocity, acceleration).inertial`` runs it
    (``app.model.rnea``; benchmarks/bench_dynamics.py sets it beside Pinocchio), in poses/s next
    to the statics';
 5. the time of one full design evaluation: stiffness synthesis + the three Table 3 movements at
@@ -28,7 +31,7 @@ on fresh poses each repetition, >= 25x the per-pose Pinocchio gravity loop. The 
 shared: the best of several runs is reported (the load average is printed so that a slow
 figure can be read in context).
 
-Run: .venv/bin/python benchmarks/bench_model.py [--poses 1000000] [--subset 20000]
+Run: .venv/bin/python benchmarks/bench_model.py [--poses 1000000] [--subset 20000] [--only-masses]
 """
 
 from __future__ import annotations
@@ -228,6 +231,80 @@ def batch_evaluation(design: Design, values, movements_rad, force_numpy: bool):
     return kernel.peaks(P, np.radians(design.theta0_deg), dtheta, bounds, force_numpy=force_numpy)
 
 
+def realistic_design() -> Design:
+    """examples/realistic.json (links and motors with mass) carrying a 1.5 kg payload."""
+    return Design.load(ROOT / "examples" / "realistic.json").replace(payload_kg=1.5)
+
+
+def read_evaluate(design: Design, dtheta: np.ndarray) -> float:
+    """Seconds of ``evaluate`` with ``.holding`` and ``.balanced`` read (what a user waits for)."""
+    t0 = time.perf_counter()
+    ev = evaluate(design, dtheta)
+    _ = ev.holding, ev.balanced
+    return time.perf_counter() - t0
+
+
+def pinocchio_gravity_loop(design: Design, dtheta: np.ndarray) -> tuple[float, float]:
+    """Per-pose Pinocchio computeGeneralizedGravity on the design's URDF (app.export.dynamics):
+    seconds of the loop (q prepared outside it), and its largest disagreement with evaluate's
+    holding torque relative to the largest |holding|."""
+    import pinocchio as pin
+
+    from app.export import dynamics
+
+    rb = dynamics.rigid_body_model(design, gravity=True)
+    model, data = rb.model, rb.model.createData()
+    q = np.zeros((dtheta.shape[0], 6))
+    q[:, rb.iq] = dtheta
+    qs = list(q)
+    out = np.empty((len(qs), model.nv))
+    t0 = time.perf_counter()
+    for k, qk in enumerate(qs):
+        out[k] = pin.computeGeneralizedGravity(model, data, qk)
+    seconds = time.perf_counter() - t0
+    holding = evaluate(design, dtheta).holding
+    err = float(np.abs(out[:, rb.iv] - holding).max() / np.abs(holding).max())
+    return seconds, err
+
+
+def masses_beside_paper(args) -> float:
+    """Issue 21: evaluate (.holding + .balanced read) on the realistic design with a payload,
+    beside the paper's design (the repetitions alternate, so that the machine's load falls on
+    both alike) and beside the per-pose Pinocchio gravity loop on the realistic design, fresh
+    poses each repetition. Prints the lines, returns the realistic design's best poses/s."""
+    paper, loaded = Design.paper(), realistic_design()
+    print(f"-- device masses and payload (issue 21), machine: {machine()}")
+    for d in (paper, loaded):
+        read_evaluate(d, sample_increments(d, 60_000, all_joints=True, seed=1))  # warm-up
+    times: dict[str, list[float]] = {"paper": [], "realistic": []}
+    for r in range(args.repeats):
+        for name, d in (("paper", paper), ("realistic", loaded)):
+            fresh = sample_increments(d, args.poses, all_joints=True, seed=7000 + r)
+            times[name].append(read_evaluate(d, fresh))
+            del fresh
+    rates = {k: args.poses / min(v) for k, v in times.items()}
+    for name, label in (("paper", "paper's design"), ("realistic", "realistic.json + 1.5 kg")):
+        med = args.poses / statistics.median(times[name])
+        print(
+            f"evaluate, .holding + .balanced read, {label:<24} fresh poses: best "
+            f"{min(times[name]) * 1e3:7.1f} ms -> {rates[name] / 1e6:6.2f} M poses/s "
+            f"(median {med / 1e6:.2f})"
+        )
+    print(f"  realistic / paper: {rates['realistic'] / rates['paper']:.2f} of the paper's rate")
+    subset = min(args.subset, args.poses)
+    sub = sample_increments(loaded, subset, all_joints=True, seed=6999)
+    t_pin, err = pinocchio_gravity_loop(loaded, sub)
+    rate_pin = subset / t_pin
+    print(
+        f"Pinocchio computeGeneralizedGravity per pose, realistic.json + 1.5 kg: {subset:,} poses "
+        f"in {t_pin * 1e3:.1f} ms -> {rate_pin / 1e6:.4f} M poses/s (agrees with evaluate to "
+        f"{err:.1e} of max |holding|)"
+    )
+    ratio = rates["realistic"] / rate_pin
+    print(f"ratio evaluate (realistic) / Pinocchio gravity loop: {ratio:,.0f}x")
+    return rates["realistic"]
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=1_000_000, help="poses for evaluate")
@@ -242,7 +319,15 @@ def main(argv: list[str] | None = None) -> None:
         default="auto",
         help="auto: Pinocchio on the URDF when there is one, else virtual work",
     )
+    parser.add_argument(
+        "--only-masses",
+        action="store_true",
+        help="only the device-masses section (realistic design beside the paper's and Pinocchio)",
+    )
     args = parser.parse_args(argv)
+    if args.only_masses:
+        masses_beside_paper(args)
+        return
 
     design = Design.paper()
     rng_seed = 2021
@@ -334,13 +419,9 @@ def main(argv: list[str] | None = None) -> None:
         print(f"ratio {label} / reference: {rate / rate_ref:,.0f}x")
 
     # 3. the whole load: statics with every mass, and inverse dynamics (issue 10)
-    loaded = Design.load(ROOT / "examples" / "realistic.json").replace(payload_kg=1.5)
-    evaluate(loaded, dtheta[:10_000])
-    t_loaded = min(run_times(lambda: evaluate(loaded, dtheta), args.repeats))
-    print(
-        f"evaluate with device masses + payload (statics): {args.poses / t_loaded / 1e6:.2f} M "
-        f"poses/s ({t_loaded * rate_eval / args.poses:.2f}x the paper's time)"
-    )
+    loaded = realistic_design()
+    rate_loaded = masses_beside_paper(args)
+    t_loaded = args.poses / rate_loaded
     n_dyn = min(args.dynamics_poses, args.poses)
     rng = np.random.default_rng(rng_seed)
     vel, acc = rng.normal(0, 2.0, (n_dyn, 6)), rng.normal(0, 10.0, (n_dyn, 6))
