@@ -25,8 +25,10 @@ Parameter vector ``p`` (SI), built by ``app.model.kernel.params``:
   15-17 k                      N/m
   18-30 the extra-mass packing (app.model.extra_masses; zero for the paper): g times
         [p1_y - l1 (m_f1 + m2 + m3), p1_z, p2_y, p2_z, K_xyz, U_xyz, F_xyz], N*m, the first
-        moments of the device's links, motors and payload (app.design.bodies.Moments); read
-        by the batch (peaks) only, as app.design.bodies.holding_from_moments
+        moments of the device's links, motors and payload (app.design.bodies.Moments); their
+        holding torques (app.design.bodies.holding_from_moments, g folded in) are stated once,
+        in ``_extra_torques``, which both the per-pose pass (``_rows``: holding, spring and
+        balanced written once with every mass in them) and the batch (``_peaks``) inline
 
 The spring lines restate, for speed, app.springs.geometry.SpringInstallation (length_from_arm,
 torque_from_arm) with cos(arm angle) = -sin th1 for R1 and cos th for R4, R5 inlined;
@@ -87,6 +89,32 @@ def sincos_array(x: np.ndarray, s: np.ndarray, c: np.ndarray) -> None:
         s[i], c[i] = _sincos(x[i])
 
 
+@nb.njit(inline="always", **_JIT)
+def _extra_packing(p) -> tuple:
+    """Parameters 18-30 of ``p`` as 13 scalars (read once, before a pose loop)."""
+    return (p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25], p[26], p[27], p[28], p[29],
+            p[30])  # fmt: skip
+
+
+@nb.njit(inline="always", **_JIT)
+def _extra_torques(x, s1, c1, s2, c2, s4, c4, s5, c5, c2s3, c2c3, s2c3, s2s3) -> tuple:
+    """tau1..tau5 (N*m) of the device's masses and payload at one pose: the extra-mass packing
+    ``x`` (_extra_packing) through app.design.bodies.holding_from_moments, g folded in, from the
+    pose's sines and cosines and the products c2 s3, c2 c3, s2 c3, s2 s3. Zero for the paper
+    (x = 0). The one statement of this formula here (kernel_numpy.extra_torques its twin)."""
+    xc1, xs1, xp2y, xp2z, kx, ky, kz, ux, uy, uz, fx, fy, fz = x
+    wx = kx + c4 * ux + s4 * uz + c5 * fx + s5 * fz
+    wy = ky + uy + fy
+    wz = kz - s4 * ux + c4 * uz - s5 * fx + c5 * fz
+    return (
+        xc1 * c1 - xs1 * s1,
+        c2 * xp2y + c2s3 * wx + c2c3 * wy - s2 * (xp2z + wz),
+        s2c3 * wx - s2s3 * wy,
+        s2s3 * (c4 * uz - s4 * ux) - c2 * (c4 * ux + s4 * uz),
+        s2s3 * (c5 * fz - s5 * fx) - c2 * (c5 * fx + s5 * fz),
+    )
+
+
 def _rows(p, theta0, dtheta, hold, spring, bal, lo, hi):  # compiled below, inlined
     # Structure of arrays inside the block, so that each loop below vectorises: the sines and
     # cosines first (one joint at a time), then the torques, then the copy to (N, 6) rows.
@@ -118,6 +146,7 @@ def _rows(p, theta0, dtheta, hold, spring, bal, lo, hi):  # compiled below, inli
     f1, f4, f5 = p[6], p[7], p[8]
     q1, q4, q5 = -p[9], -p[10], -p[11]
     z1, z4, z5 = p[12], p[13], p[14]
+    x = _extra_packing(p)
     for k in range(m):
         s1 = s[1, k]
         c1 = c[1, k]
@@ -132,11 +161,16 @@ def _rows(p, theta0, dtheta, hold, spring, bal, lo, hi):  # compiled below, inli
         horiz = w_arm * s4 + w_fore * s5
         vert = w_arm * c4 + w_fore * c5
         s2s3 = s2 * s3
-        out[0, k] = g1 * c1
-        out[1, k] = c2 * s3 * horiz - s2 * vert
-        out[2, k] = s2 * c3 * horiz
-        out[3, k] = w_arm * (c4 * s2s3 - s4 * c2)
-        out[4, k] = w_fore * (c5 * s2s3 - s5 * c2)
+        c2s3 = c2 * s3
+        s2c3 = s2 * c3
+        # the paper's two masses (Eqs. 20-41), then the device's masses and payload
+        a1, a2, a3, a4, a5 = _extra_torques(x, s1, c1, s2, c2, s4, c4, s5, c5, c2s3, c2 * c3,
+                                            s2c3, s2s3)  # fmt: skip
+        out[0, k] = g1 * c1 + a1
+        out[1, k] = (c2s3 * horiz - s2 * vert) + a2
+        out[2, k] = s2c3 * horiz + a3
+        out[3, k] = w_arm * (c4 * s2s3 - s4 * c2) + a4
+        out[4, k] = w_fore * (c5 * s2s3 - s5 * c2) + a5
         # restated for speed: SpringInstallation.torque_from_arm (app.springs.geometry)
         out[5, k] = q1 * (1.0 - z1 / math.sqrt(e1 + f1 * s1)) * c1
         out[6, k] = q4 * (1.0 - z4 / math.sqrt(e4 - f4 * c4)) * s4
@@ -226,11 +260,7 @@ def _peaks(
     p = P[ci]
     w_arm = p[1]
     w_fore = p[2]
-    # the extra-mass packing: app.design.bodies.holding_from_moments, g folded in
-    xc1, xs1, xp2y, xp2z = p[18], p[19], p[20], p[21]
-    kx, ky, kz = p[22], p[23], p[24]
-    ux, uy, uz = p[25], p[26], p[27]
-    fx, fy, fz = p[28], p[29], p[30]
+    x = _extra_packing(p)  # the device's masses and payload (_extra_torques)
     for seg in range(bounds.shape[0] - 1):
         h1 = h2 = h3 = h4 = h5 = 0.0
         b1 = b4 = b5 = 0.0
@@ -250,17 +280,15 @@ def _peaks(
             t3 = table[8, i] * horiz
             t4 = w_arm * table[9, i]
             t5 = w_fore * table[10, i]
-            c2 = table[11, i]
-            s2 = table[7, i]
-            s2s3 = table[13, i]
-            wx = kx + c4 * ux + s4 * uz + c5 * fx + s5 * fz
-            wy = ky + uy + fy
-            wz = kz - s4 * ux + c4 * uz - s5 * fx + c5 * fz
-            t1 = t1 + (xc1 * c1 - xs1 * s1)
-            t2 = t2 + (c2 * xp2y + table[6, i] * wx + table[12, i] * wy - s2 * (xp2z + wz))
-            t3 = t3 + (table[8, i] * wx - s2s3 * wy)
-            t4 = t4 + (s2s3 * (c4 * uz - s4 * ux) - c2 * (c4 * ux + s4 * uz))
-            t5 = t5 + (s2s3 * (c5 * fz - s5 * fx) - c2 * (c5 * fx + s5 * fz))
+            a1, a2, a3, a4, a5 = _extra_torques(
+                x, s1, c1, table[7, i], table[11, i], s4, c4, s5, c5, table[6, i], table[12, i],
+                table[8, i], table[13, i],
+            )  # fmt: skip
+            t1 = t1 + a1
+            t2 = t2 + a2
+            t3 = t3 + a3
+            t4 = t4 + a4
+            t5 = t5 + a5
             # restated for speed: SpringInstallation.length_from_arm, torque_from_arm
             d1 = math.sqrt(p[3] + p[6] * s1)
             d4 = math.sqrt(p[4] - p[7] * c4)

@@ -18,13 +18,24 @@ def torques(
     design: Design, dtheta: np.ndarray, theta0: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Holding (N, 6), spring (N, 3) and balanced (N, 6) torques in N*m at th = theta0 (6,) +
-    dtheta (N, 6), rad, written in one pass into arrays allocated once.
+    dtheta (N, 6), rad, every mass in them: the arm's two, the device's links and motors and a
+    payload (issue 10).
 
-    The compiled kernel (app.model.kernel) when numba is installed (a small batch before numba has
-    loaded runs the kernel's own operations in numpy: the same bits), else
-    :func:`torques_numpy`; the two agree to a few ulp (tested)."""
+    The compiled kernel (app.model.kernel) when numba is installed: one pass, the device's
+    masses and payload included (a small batch before numba has loaded runs the kernel's own
+    operations in numpy: the same bits). Else the reference route: :func:`torques_numpy` (the
+    two masses) plus ``bodies.extra_holding`` added to holding and balanced. The two agree to a
+    few ulp (tested)."""
     fast = kernel.torques(design, dtheta, theta0)
-    return torques_numpy(design, dtheta, theta0) if fast is None else fast
+    if fast is not None:
+        return fast
+    holding, spring, balanced = torques_numpy(design, dtheta, theta0)
+    # the device's own weight and a payload: an additive term, None for the paper
+    extra = bodies.extra_holding(design, theta0, dtheta)
+    if extra is not None:
+        holding += extra
+        balanced += extra
+    return holding, spring, balanced
 
 
 class Evaluation:
@@ -59,11 +70,6 @@ class Evaluation:
         self.acceleration = acceleration
         theta0 = np.radians(np.asarray(design.theta0_deg))
         self.holding, self.spring, self.balanced = torques(design, dtheta, theta0)
-        # the device's own weight and a payload (issue 10): an additive term, None for the paper
-        extra = bodies.extra_holding(design, theta0, dtheta)
-        if extra is not None:
-            self.holding += extra
-            self.balanced += extra
         self.stiffness = np.array(springs.stiffness_n_per_mm(design)) * 1e3
 
     @cached_property

@@ -11,6 +11,7 @@ kg*mm; no I/O.
 from __future__ import annotations
 
 import dataclasses
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -46,6 +47,14 @@ def extra_row(design) -> np.ndarray:
     l1 = design.l1 * MM
     head = [mo.p1[1] - l1 * (mo.m_f1 + mo.m2 + mo.m3), mo.p1[2], mo.p2[1], mo.p2[2]]
     return G * np.concatenate([head, mo.K, mo.U, mo.F])
+
+
+@lru_cache(maxsize=64)
+def design_extra_row(design: Design) -> np.ndarray:
+    """:func:`extra_row` of a Design, cached per design (every evaluate of it asks), read-only."""
+    row = extra_row(design)
+    row.flags.writeable = False
+    return row
 
 
 def _load_row(design) -> np.ndarray:

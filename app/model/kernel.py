@@ -14,9 +14,10 @@ Eqs. 45-47):
 Set the environment variable ``EXOPROTO_KERNEL=numpy`` to force the numpy path. Without
 numba everything works, slower: :func:`backend` says which path runs and why.
 
-One design (:func:`torques`): the paper's two masses m1, m2 (``app.model.evaluate`` adds the
-device's masses and payload). A batch (:func:`peaks`): those too, by the extra-mass packing
-(parameters 18-30, app.model.extra_masses); its synthesised springs balance the device as well.
+Both carry every mass: the paper's two, m1 and m2, and the device's links, motors and payload
+by the extra-mass packing (parameters 18-30, app.model.extra_masses), in the same pass. One
+design (:func:`torques`): holding, spring and balanced written once with everything in them. A
+batch (:func:`peaks`): its synthesised springs balance the device as well.
 """
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ from app.core.joints import SPRING_JOINT_COLUMNS, SPRING_JOINTS, spring_key
 from app.core.units import MM
 from app.design.bodies import has_extra_masses
 from app.design.design import Design
-from app.model.extra_masses import N_EXTRA, extra_params, extra_row
-from app.model.kernel_numpy import sincos_kernel_numpy, torques_kernel_numpy
+from app.model.extra_masses import N_EXTRA, design_extra_row, extra_params
+from app.model.kernel_numpy import extra_torques, sincos_kernel_numpy, torques_kernel_numpy
 from app.model.statics import weight_moments_nm
 from app.springs import synthesis
 from app.springs.geometry import SpringInstallation
@@ -273,7 +274,7 @@ def params(design: Design) -> np.ndarray:
             "(no force) within its joint's range; evaluate it with app.model.evaluate (numpy)"
         )
     d = design
-    extra = extra_row(d) if has_extra_masses(d) else None
+    extra = design_extra_row(d) if has_extra_masses(d) else None
     out = _pack(d.l1 * MM, d.l4 * MM, d.a4 * MM, d.a5 * MM, d.m1, d.m2, installations(d), extra)[0]
     out.flags.writeable = False
     return out
@@ -431,16 +432,10 @@ def peaks_numpy(P: np.ndarray, theta0: np.ndarray, dtheta: np.ndarray, bounds: n
         t[4] = w_arm * a4_
         t[5] = w_fore * a5_
         # the extra-mass packing (app.model._kernel_jit._peaks, the same operations)
-        xc1, xs1, xp2y, xp2z = p[:, 18], p[:, 19], p[:, 20], p[:, 21]
-        kx, ky, kz, ux, uy, uz, fx, fy, fz = (p[:, 22 + i] for i in range(9))
-        wx = kx + c4 * ux + s4 * uz + c5 * fx + s5 * fz
-        wy = ky + uy + fy
-        wz = kz - s4 * ux + c4 * uz - s5 * fx + c5 * fz
-        t[1] = t[1] + (xc1 * c1 - xs1 * s1)
-        t[2] = t[2] + (c2 * xp2y + c2s3 * wx + c2 * c3 * wy - s2 * (xp2z + wz))
-        t[3] = t[3] + (s2c3 * wx - s2s3 * wy)
-        t[4] = t[4] + (s2s3 * (c4 * uz - s4 * ux) - c2 * (c4 * ux + s4 * uz))
-        t[5] = t[5] + (s2s3 * (c5 * fz - s5 * fx) - c2 * (c5 * fx + s5 * fz))
+        x = np.moveaxis(p[:, N_TWO_MASS:], 1, 0)  # (13, c, 1)
+        extra = extra_torques(x, s1, c1, s2, c2, s4, c4, s5, c5, c2s3, c2 * c3, s2c3, s2s3)
+        for col, e in enumerate(extra, start=1):
+            t[col] = t[col] + e
         # the compiled kernel's twin: SpringInstallation.length_from_arm, torque_from_arm restated
         d = np.stack(
             [np.sqrt(p[:, 3] + p[:, 6] * s1), np.sqrt(p[:, 4] - p[:, 7] * c4),

@@ -1,13 +1,16 @@
 """The compiled kernel's numpy twin: its own sine and cosine (fdlibm's reduction and
 polynomials, the constants of app.model._kernel_jit) and its torques through numpy, operation for
 operation, so the same bits: what a small batch runs before numba has loaded, and what the tests
-hold the compiled kernel to."""
+hold the compiled kernel to. The device's masses and payload included (parameters 18-30,
+app.model.extra_masses), as in the compiled pass."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from app.design.bodies import has_extra_masses
 from app.design.design import Design
+from app.model.extra_masses import design_extra_row
 from app.model.torques import balanced_from
 
 # fdlibm's reduction and polynomials, as in app.model._kernel_jit._sincos (the same constants)
@@ -51,11 +54,29 @@ def sincos_kernel_numpy(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return s, c
 
 
+def extra_torques(x, s1, c1, s2, c2, s4, c4, s5, c5, c2s3, c2c3, s2c3, s2s3) -> tuple:
+    """tau1..tau5 (N*m) of the device's masses and payload: app.model._kernel_jit._extra_torques
+    in numpy, the same operations in the same order (so the same bits). ``x``: parameters 18-30
+    along its first axis (13, ...); the rest broadcast against it."""
+    xc1, xs1, xp2y, xp2z, kx, ky, kz, ux, uy, uz, fx, fy, fz = x
+    wx = kx + c4 * ux + s4 * uz + c5 * fx + s5 * fz
+    wy = ky + uy + fy
+    wz = kz - s4 * ux + c4 * uz - s5 * fx + c5 * fz
+    return (
+        xc1 * c1 - xs1 * s1,
+        c2 * xp2y + c2s3 * wx + c2c3 * wy - s2 * (xp2z + wz),
+        s2c3 * wx - s2s3 * wy,
+        s2s3 * (c4 * uz - s4 * ux) - c2 * (c4 * ux + s4 * uz),
+        s2s3 * (c5 * fz - s5 * fx) - c2 * (c5 * fx + s5 * fz),
+    )
+
+
 def torques_kernel_numpy(
     design: Design, dtheta: np.ndarray, theta0: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The compiled kernel's numbers through numpy (its sine and cosine, then app.model.statics and
-    app.model.springs, whose operations it repeats): for small batches before numba has loaded."""
+    app.model.springs, whose operations it repeats, and :func:`extra_torques` for the device's
+    masses and payload): for small batches before numba has loaded."""
     from app.model.springs import torques_from_sincos
     from app.model.statics import holding_from_sincos
 
@@ -64,4 +85,13 @@ def torques_kernel_numpy(
     s, c = sincos_kernel_numpy(theta)
     s[:, 0] = c[:, 0] = np.nan  # R0 never enters the statics
     holding, spring = holding_from_sincos(design, s, c), torques_from_sincos(design, s, c)
+    if has_extra_masses(design):
+        s1, s2, s3, s4, s5 = (s[:, i] for i in range(1, 6))
+        c1, c2, c3, c4, c5 = (c[:, i] for i in range(1, 6))
+        extra = extra_torques(
+            design_extra_row(design), s1, c1, s2, c2, s4, c4, s5, c5, c2 * s3, c2 * c3, s2 * c3,
+            s2 * s3,
+        )  # fmt: skip
+        for col, e in enumerate(extra, start=1):
+            holding[:, col] += e
     return holding, spring, balanced_from(holding, spring)
