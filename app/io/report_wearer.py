@@ -18,6 +18,7 @@ import numpy as np
 from app.design.design import Design
 from app.studies.movements import Movement, paper_movements
 from app.wearer import anatomy, moments, wearer_report
+from app.wearer.poses import Poses
 
 CASES = ("unassisted", "springs_only", "device")
 PARTS = ("shoulder", "elbow")
@@ -82,7 +83,8 @@ def wearer_block(
     rows = {
         n: slice(int(a), int(b)) for n, a, b in zip(names, bounds[:-1], bounds[1:], strict=True)
     }
-    docs = {mode: wearer_report(design, dtheta, table, cuff_mode=mode) for mode in CUFF_SUPPORT}
+    poses = Poses(design, dtheta)  # the kinematics and loads once, for both cuff modes
+    docs = {mode: wearer_report(design, poses, table, cuff_mode=mode) for mode in CUFF_SUPPORT}
     doc = docs["device"]
     inside = np.asarray(doc["within_rom"])
     mis = np.asarray(doc["misalignment_mm"])
