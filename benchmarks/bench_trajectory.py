@@ -9,9 +9,9 @@ the inverse dynamics (app.model.rnea). Beside it, in the same run, the plain scr
 would write without ExoProto (issue 21): polars read, ``numpy.gradient``, a per-pose
 ``pin.rnea`` loop on the exported URDF, polars write of the six torques, also in a child.
 Targets: < 10 s and < 1 GB for 1,000,000 rows, and with time at least 2x faster than the
-plain script.
+plain script (the two take turns over ``--repeats`` rounds; best of each).
 
-Run: .venv/bin/python benchmarks/bench_trajectory.py [--rows 1000000]
+Run: .venv/bin/python benchmarks/bench_trajectory.py [--rows 1000000] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -98,8 +98,10 @@ def run_plain_script(traj: Path, out_dir: Path) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", type=int, default=1_000_000)
+    ap.add_argument("--repeats", type=int, default=3, help="rounds of ExoProto vs the script")
     a = ap.parse_args()
-    print(f"machine: {os.cpu_count()} cores; rows: {a.rows:,}")
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}; "
+          f"rows: {a.rows:,}")  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
         for timed, what in ((False, "static (no t column)"), (True, "with t: + inverse dynamics")):
             traj, out = Path(tmp) / "traj.csv", Path(tmp) / "torques.csv"
@@ -115,11 +117,21 @@ def main() -> None:
             print(f"  read back: {wall:.2f} s; largest change of a cell in the first 100,000 "
                   f"rows {np.abs(a_ - b_).max():.3g}")  # fmt: skip
             if timed:
-                ours = run_child(["torques", "--trajectory", str(traj), "--out", str(out)])[0]
-                plain, peak = run_plain_script(traj, Path(tmp))
-                print(f"  plain script (polars, numpy.gradient, per-pose pin.rnea, polars): "
-                      f"{plain:.2f} s, peak memory so far {peak:.0f} MB; ExoProto again "
-                      f"{ours:.2f} s: {plain / ours:.2f}x faster (target >= 2x)")  # fmt: skip
+                # the two take turns, --repeats rounds, best of each: a shared machine's load
+                # then hits both alike
+                ours_all, plain_all = [], []
+                for _ in range(a.repeats):
+                    args = ["torques", "--trajectory", str(traj), "--out", str(out)]
+                    ours_all.append(run_child(args)[0])
+                    plain, peak = run_plain_script(traj, Path(tmp))
+                    plain_all.append(plain)
+                ours, plain = min(ours_all), min(plain_all)
+                pairs = zip(ours_all, plain_all, strict=True)
+                runs = ", ".join(f"{o:.2f}/{p:.2f}" for o, p in pairs)
+                print(f"  plain script (polars, numpy.gradient, per-pose pin.rnea, polars): best "
+                      f"{plain:.2f} s, peak memory so far {peak:.0f} MB; ExoProto best "
+                      f"{ours:.2f} s: {plain / ours:.2f}x faster (target >= 2x); rounds, "
+                      f"ExoProto/plain s: {runs}; load {os.getloadavg()[0]:.1f}")  # fmt: skip
 
 
 if __name__ == "__main__":
