@@ -97,3 +97,10 @@ def test_golden_rows_agrees_on_a_parabola():
 def test_an_unknown_objective_is_refused_with_the_choices():
     with pytest.raises(InputError, match="objective.*max.*rms"):
         fit_rows(np.zeros((1, 3)), np.ones((1, 3)), [0.0], [1.0], "mean")
+
+
+def test_an_open_interval_is_refused_not_answered_with_inf():
+    with pytest.raises(ValueError, match="finite"):
+        fit_rows(np.zeros((1, 2, 3)), np.ones((1, 2, 3)), [0.0], [np.inf], "rms")
+    with pytest.raises(ValueError, match="finite"):
+        fit_rows(np.zeros((1, 3)), np.ones((1, 3)), [np.nan], [1.0], "max")

@@ -213,7 +213,9 @@ def test_dragging_the_hand_solves_ik_and_readouts_follow(app):
     assert miss == pytest.approx(np.linalg.norm(Q - (q0 + [1.0, 0, 0])) * 1e3, abs=0.5)
     assert miss > 100 and "cannot reach" in app.hand.h_reach.content
     # and why: a metre beyond the hand is out of the device's reach, wearer or not
-    assert "Why: out of the device's reach within Table 2's limits" in app.hand.h_reach.content
+    assert "cannot reach there: out of the device's reach within Table 2's limits" in (
+        app.hand.h_reach.content
+    )
     # a slider move afterwards clears the message
     app.pose.h_joints[0].value = 1.0
     assert 'data-miss-mm="0"' in app.hand.h_reach.content

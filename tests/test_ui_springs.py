@@ -195,7 +195,7 @@ def test_zfl_switch_with_a_part_gives_idealised_springs(fresh):
     fresh.springs.h_zfl.value = True
     d = fresh.state.design
     assert d.part4 is None and (d.d01, d.d04, d.d05) == (0.0, 0.0, 0.0)
-    assert "springs" not in fresh.state.messages
+    assert not any(k.split("/")[0] == "springs" for k in fresh.state.messages)  # nor springs/R4
     fresh.springs.h_zfl.value = False
     d0 = 10.0 + part.free_length_mm - part.initial_tension_n / part.rate_n_per_mm
     assert fresh.state.design.d04 == pytest.approx(d0)

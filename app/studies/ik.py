@@ -340,14 +340,22 @@ def _bench_then_wearable(
     for k, i in enumerate(miss):
         if error_m[i] <= TOLERANCE_M:
             continue
-        short = f"{error_m[i] * 1e3:.1f} mm short at the closest wearable pose"
+        short = (
+            f"{error_m[i] * 1e3:.1f} mm short at the closest wearable pose"
+            if np.isfinite(error_m[i])
+            else "no wearable pose was found near it"
+        )
         if bench_dist[k] > TOLERANCE_M:
             reasons[i] = f"out of the device's reach within Table 2's limits ({short})"
             continue
         if v["elbow_flexion"][k]:
             why = f"elbow flexion {a.elbow_flexion_deg[k]:.1f} deg, outside [{elo:g}, {ehi:g}] deg"
         elif v["humeral_elevation"][k]:
-            why = f"humeral elevation {a.humeral_elevation_deg[k]:.1f} deg, past its limit"
+            limit = float(rom.table.elevation_limit_deg(a.plane_of_elevation_deg[k]))
+            why = (
+                f"humeral elevation {a.humeral_elevation_deg[k]:.1f} deg, past its limit "
+                f"{limit:.0f} deg in that plane"
+            )
         else:  # the bench reached it at a wearable pose that the wearer's descent missed
             reasons[i] = f"not found at a wearable pose ({short})"
             continue

@@ -46,6 +46,8 @@ def minimise_rows(value_slope, lo, hi, rel_tol: float = REL_TOL, max_iter: int =
     where hi < lo the interval is taken as the point lo."""
     lo = np.array(lo, dtype=float)
     hi = np.maximum(np.array(hi, dtype=float), lo)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        raise ValueError("minimise_rows: every interval [lo, hi] must be finite")
     every = np.arange(lo.size)
     f_lo, g_lo = value_slope(lo, every)
     f_hi, g_hi = value_slope(hi, every)

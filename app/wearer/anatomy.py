@@ -142,13 +142,6 @@ def rom_table(which: str | RangeOfMotion | None = None) -> RangeOfMotion:
     raise choice_error("rom", which, list(ROM_TABLES) + list(PRESET_ROM))
 
 
-# What within_rom checks. The humeral rotation is reported but not checked: its published
-# ranges are measured in 90 deg of abduction only, and no plane-independent neutral exists
-# (Codman's paradox: at 90 deg of flexion a swing through the sagittal plane and one through
-# abduction then horizontal adduction leave the forearm 90 deg apart without any rotation).
-ROM_CHECKS = ("elbow_flexion", "humeral_elevation")
-
-
 def _elbow_outside(table: RangeOfMotion, a: Angles) -> np.ndarray:
     lo, hi = table.elbow_flexion_deg
     return (a.elbow_flexion_deg < lo) | (a.elbow_flexion_deg > hi)
@@ -158,11 +151,24 @@ def _elevation_outside(table: RangeOfMotion, a: Angles) -> np.ndarray:
     return a.humeral_elevation_deg > table.elevation_limit_deg(a.plane_of_elevation_deg)
 
 
+# What within_rom checks, each check once: (table, angles) -> (N,) bool, True where outside.
+# The humeral rotation is reported but not checked: its published ranges are measured in
+# 90 deg of abduction only, and no plane-independent neutral exists (Codman's paradox: at
+# 90 deg of flexion a swing through the sagittal plane and one through abduction then
+# horizontal adduction leave the forearm 90 deg apart without any rotation).
+_OUTSIDE = {"elbow_flexion": _elbow_outside, "humeral_elevation": _elevation_outside}
+ROM_CHECKS = tuple(_OUTSIDE)
+
+
+def _checked(table: RangeOfMotion, a: Angles) -> dict[str, np.ndarray]:
+    """Per check of ROM_CHECKS, (N,) bool: True where the pose is outside it."""
+    return {check: outside(table, a) for check, outside in _OUTSIDE.items()}
+
+
 def _violations(table: RangeOfMotion, a: Angles) -> dict[str, np.ndarray]:
     rot = a.humeral_rotation_deg
     return {
-        "elbow_flexion": _elbow_outside(table, a),
-        "humeral_elevation": _elevation_outside(table, a),
+        **_checked(table, a),
         "humeral_rotation": (rot > table.medial_rotation_deg) | (rot < -table.lateral_rotation_deg),
     }
 
@@ -181,9 +187,9 @@ def within_rom(design: Design, dtheta_rad, rom: str | RangeOfMotion | None = Non
     normal active range of ``rom``, see :func:`rom_table`). ``dtheta_rad``: (6,) or (N, 6) rad.
     This is the function a sampler keeps to. It reads the three angles the checks need (elbow
     flexion, humeral elevation, plane of elevation) and no other."""
-    table = rom_table(rom)
-    a = angles(design, dtheta_rad)
-    return ~(_elbow_outside(table, a) | _elevation_outside(table, a))
+    return ~np.logical_or.reduce(
+        list(_checked(rom_table(rom), angles(design, dtheta_rad)).values())
+    )
 
 
 def check_within_rom(
@@ -193,10 +199,7 @@ def check_within_rom(
     range (for a trajectory a wearer is to follow)."""
     table = rom_table(rom)
     a = angles(design, dtheta_rad)
-    v = {
-        "elbow_flexion": _elbow_outside(table, a),
-        "humeral_elevation": _elevation_outside(table, a),
-    }
+    v = _checked(table, a)
     for check in ROM_CHECKS:
         bad = np.flatnonzero(v[check])
         if bad.size == 0:

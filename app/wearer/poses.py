@@ -4,8 +4,11 @@ A wearer's report at one pose asks for the chain's kinematics (the shoulder's ax
 elbow, the cuffs' places), the model's torques (springs only, motors on, and again for the
 cuffs' support) and the unassisted load several times over: computed afresh by every function
 that needs them, that was a dozen forward kinematics per pose. :class:`Poses` computes each on
-first use and keeps it; every function of app.wearer that takes increments ``dtheta_rad`` also
-takes a Poses of the same design in their place, with the same results.
+first use and keeps it. ``wearer_report``, the moments, the misalignment, the cuffs and the
+angles and ROM checks (``anatomy.angles``, ``within_rom``, ``rom_violations``) take a Poses of
+the same design in place of increments ``dtheta_rad``, with the same results; the block-wise
+trajectory helpers (``within_rom_blocks``, ``rom_note``) and ``shoulder.follow`` take plain
+increments.
 """
 
 from __future__ import annotations

@@ -51,8 +51,9 @@ class WorkspacePanel:
             "Also poses a wearer cannot take",
             initial_value=False,
             hint="Off: only poses within the wearer's normal range of motion (elbow flexion and "
-            "arm elevation, AAOS). On: every pose of Table 2, the device on a bench without a "
-            "wearer; those a wearer cannot take are grey",
+            "arm elevation, AAOS). On: every pose within the device's joint limits (the paper's "
+            "Table 2; the elbow held at its initial angle, as Fig. 9), the device on a bench "
+            "without a wearer; those a wearer cannot take are grey",
         )
         self.h_legend = gui.add_html("")
         for h in (self.h_show, self.h_n, self.h_colour, self.h_bench):

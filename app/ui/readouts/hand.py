@@ -16,9 +16,13 @@ def reach_html(miss_mm: float | None, reason: str = "") -> str:
             '<div data-testid="reach" data-miss-mm="0" class="exo-note" style="font-size:0.78em">'
             "Drag the arrows at the hand to move the arm; the joints follow.</div>"
         )
-    why = f" Why: {html.escape(reason, quote=False)}." if reason else ""
+    words = (  # the reason says by how much (app.studies.ik), else say it here
+        html.escape(reason, quote=False)
+        if reason
+        else f"it stops {miss_mm:.0f} mm short, at the closest point the joint limits and "
+        "the wearer's range of motion allow"
+    )
     return (
         f'{STYLE}<div data-testid="reach" data-miss-mm="{miss_mm:.0f}" class="exo-err">'
-        f"The hand cannot reach there: it stops {miss_mm:.0f} mm short, at the closest point "
-        f"the joint limits and the wearer's range of motion allow.{why}</div>"
+        f"The hand cannot reach there: {words}.</div>"
     )

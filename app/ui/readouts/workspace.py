@@ -17,7 +17,7 @@ def workspace_legend(
         if n_grey is None
         else f"<span style='color:#969696'>■</span> grey: {n_grey} poses a wearer cannot "
         "take (elbow flexion or arm elevation outside the normal range of motion); the device "
-        "reaches them on a bench"
+        f"reaches them on a bench. The colour range is over the {n - n_grey} wearable poses."
     )
     return (
         f'<div data-testid="ws-legend" style="font-size:0.8em">'
