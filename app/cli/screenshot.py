@@ -59,6 +59,12 @@ def register(sub) -> argparse.ArgumentParser:
         help="run a part of the Design study tab and show it (opens that tab): the grid study "
         "(map, its default keys), the random sample (pareto) or the population check",
     )
+    sp.add_argument(
+        "--optimise",
+        action="store_true",
+        help="run the Design tools tab's spring optimiser (after --set) and apply its result "
+        "(opens that tab)",
+    )
     return sp
 
 
@@ -79,11 +85,13 @@ def _settings(items: list[str] | None) -> tuple[tuple[str, float], ...]:
 
 def _tab(args: argparse.Namespace) -> str:
     """The tab asked for, else the one the other flags show: Design study with --study,
-    Movements with --time/--duration/--profile, else Pose."""
+    Design tools with --optimise, Movements with --time/--duration/--profile, else Pose."""
     if args.tab:
         return args.tab
     if args.study:
         return "Design study"
+    if args.optimise:
+        return "Design tools"
     if (args.time, args.duration, args.profile) != (None,) * 3:
         return "Movements"
     return "Pose"
@@ -110,6 +118,7 @@ def run(args: argparse.Namespace) -> None:
         demo=args.demo,
         compare=args.compare,
         study=args.study,
+        optimise=args.optimise,
     )
     try:
         out = render(Path(args.out), design, shot)

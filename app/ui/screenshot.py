@@ -312,6 +312,7 @@ class Shot:
     demo: bool = False  # open the page as ?demo=1 (demo mode)
     compare: bool = False  # keep the design as A first, then apply ``settings`` (A/B view)
     study: str | None = None  # "map", "pareto" or "population": run that part of the Study tab
+    optimise: bool = False  # run the Design tools tab's spring optimiser and apply its result
     scroll_to: str | None = None  # a panel text (e.g. a chart's title) scrolled to the top
 
 
@@ -376,6 +377,8 @@ def apply_shot(app, shot: Shot) -> None:
         handle.value = float(value)
     if shot.study is not None:
         run_study_part(app, shot.study)
+    if shot.optimise:
+        run_optimiser(app)
     if shot.workspace:
         app.workspace.h_show.value = True
     if shot.dtheta_deg is not None:
@@ -417,6 +420,18 @@ def run_study_part(app, part: str, timeout_s: float = 120.0) -> None:
     if "exo-err" in msg.content:
         text = re.sub(r"<[^>]+>", "", msg.content.split("</style>")[-1]).strip()
         raise ScreenshotError(f"--study {part}: {text}")
+
+
+def run_optimiser(app, timeout_s: float = 300.0) -> None:
+    """Press the Design tools tab's "Optimise springs", wait for it and apply its result (as
+    "Apply optimised springs" does); a refusal or an error is a ScreenshotError."""
+    t = app.tools
+    t.start()
+    t.wait(timeout_s)
+    if t.result is None:
+        text = re.sub(r"<[^>]+>", "", t.h_result.content).strip()
+        raise ScreenshotError(f"--optimise: {text or 'the optimiser gave no result'}")
+    t.apply()
 
 
 def _timing_labels(shot: Shot) -> tuple[float | None, str | None]:

@@ -10,6 +10,8 @@ import numpy as np
 
 from app.ui.figures.axes import FONT, fmt, nice_ticks
 
+MARGIN_PX = 12  # the least room between the axis and the range's first value, px
+
 
 def histogram_svg(
     counts: Sequence[int],
@@ -29,13 +31,16 @@ def histogram_svg(
     edges = np.asarray(edges, dtype=float)
     if edges.shape != (counts.size + 1,):
         raise ValueError("edges must have one more entry than counts")
-    left, right, top, bottom = 64, 24, 40, 56
+    # top: room for the title and, between it and the plot, the marker's label
+    left, right, top, bottom = 64, 24, 50, 56
     pw, ph = width - left - right, height - top - bottom
     lo = float(min(edges[0], limit if limit is not None else edges[0]))
     hi = float(max(edges[-1], limit if limit is not None else edges[-1]))
     if marker is not None:
         lo, hi = min(lo, marker), max(hi, marker)
-    pad = 0.03 * (hi - lo or 1.0)
+    # a margin each side: 3% of the range, and at least MARGIN_PX, so that a line at the
+    # range's end (the marker, the limit) stands clear of the axis
+    pad = max(0.03, MARGIN_PX / pw) * (hi - lo or 1.0)
     lo, hi = lo - pad, hi + pad
     c_hi = 1.12 * max(1.0, float(counts.max()) if counts.size else 1.0)  # headroom for labels
 
@@ -87,13 +92,17 @@ def histogram_svg(
             f"<text x='{p - 4:.1f}' y='{top + 12}' text-anchor='end' fill='#b2182b'>"
             f"{html.escape(limit_label)}</text></g>"
         )
-    if marker is not None:
+    if marker is not None:  # the line through the plot, its label above the plot (no bars)
         p = px(marker)
+        # the label starts at the line, or ends there when it would run off the right
+        end = p + 0.62 * 12 * len(marker_label) > width - 4
         out.append(
-            f"<g data-marker='{float(marker)!r}'><line x1='{p:.1f}' y1='{top + 16}' x2='{p:.1f}' "
-            f"y2='{top + ph}' stroke='black' stroke-width='1.5'/><text x='{p + 4:.1f}' "
-            f"y='{top + 28}' stroke='white' stroke-width='3' paint-order='stroke'>"
-            f"{html.escape(marker_label)}</text></g>"
+            f"<g data-marker='{float(marker)!r}'><line x1='{p:.1f}' y1='{top - 4}' "
+            f"x2='{p:.1f}' y2='{top + ph}' stroke='white' stroke-width='4'/><line "
+            f"x1='{p:.1f}' y1='{top - 4}' x2='{p:.1f}' y2='{top + ph}' stroke='black' "
+            "stroke-width='1.5' data-line='1'/>"
+            f"<text x='{p + (-4 if end else -2):.1f}' y='{top - 8}' "
+            f"text-anchor='{'end' if end else 'start'}'>{html.escape(marker_label)}</text></g>"
         )
     out.append("</svg>")
     return "\n".join(out)

@@ -29,6 +29,29 @@ def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.asarray(front, dtype=int)
 
 
+BULK_PERCENTILE = 95.0  # an axis covers the front and this share of the candidates
+HALO = "stroke='white' stroke-width='3' paint-order='stroke'"  # text readable over points
+PAD = 0.04  # of the axis span, each side, so that no point is cut by the frame
+LOG_RATIO = 10.0  # a logarithmic axis where the range spans more than this factor
+
+
+def _axis_range(v: np.ndarray, front: np.ndarray) -> tuple[float, float, float, bool]:
+    """(lo, hi, reach, log) of an axis. ``reach``: the larger of the front's largest value and
+    the ``BULK_PERCENTILE``-th percentile (a few extreme candidates would otherwise squeeze the
+    rest into a corner); the axis runs from the smallest value to ``reach``, padded by ``PAD``
+    of the span each side; logarithmic where that range spans more than LOG_RATIO."""
+    if not v.size:
+        return 0.0, 1.0, 1.0, False
+    lo = float(v.min())
+    reach = max(float(np.percentile(v, BULK_PERCENTILE)), float(front.max()) if front.size else lo)
+    hi = reach if reach > lo else lo + 1.0
+    if lo > 0 and hi > LOG_RATIO * lo:
+        f = (hi / lo) ** PAD
+        return lo / f, hi * f, reach, True
+    pad = PAD * (hi - lo)
+    return lo - pad, hi + pad, reach, False
+
+
 def pareto_svg(
     result: StudyResult,
     x_figure: str = "peak_R4",
@@ -49,28 +72,21 @@ def pareto_svg(
     ok = np.isfinite(x) & np.isfinite(y)
     left, right, top, bottom = 78, 24, 40, 58
     pw, ph = width - left - right, height - top - bottom
-    if not ok.any():
-        x_lo, x_hi, y_lo, y_hi = 0.0, 1.0, 0.0, 1.0
-    else:
-        x_lo, x_hi = float(x[ok].min()), float(x[ok].max())
-        y_lo, y_hi = float(y[ok].min()), float(y[ok].max())
-    x_hi = x_hi if x_hi > x_lo else x_lo + 1.0
-    y_hi = y_hi if y_hi > y_lo else y_lo + 1.0
-    # logarithmic axes where the values span more than 20x (a few extreme candidates would
-    # otherwise squeeze the rest into a corner)
-    x_log = x_lo > 0 and x_hi > 20 * x_lo
-    y_log = y_lo > 0 and y_hi > 20 * y_lo
+    x_lo, x_hi, x_reach, x_log = _axis_range(x[ok], x[front])
+    y_lo, y_hi, y_reach, y_log = _axis_range(y[ok], y[front])
+    # points past an axis' reach (a few extreme candidates) are drawn on its edge, open
+    beyond = ok & ((x > x_reach) | (y > y_reach))
 
     def axis(v: float, lo: float, hi: float, log: bool) -> float:
         if log:
             return (math.log10(v) - math.log10(lo)) / (math.log10(hi) - math.log10(lo))
         return (v - lo) / (hi - lo)
 
-    def px(v: float) -> float:
-        return left + axis(v, x_lo, x_hi, x_log) * pw
+    def px(v: float) -> float:  # beyond the reach: on the right edge
+        return left + (axis(v, x_lo, x_hi, x_log) if v <= x_reach else 1.0) * pw
 
-    def py(v: float) -> float:
-        return top + ph - axis(v, y_lo, y_hi, y_log) * ph
+    def py(v: float) -> float:  # beyond the reach: on the top edge
+        return top + ph - (axis(v, y_lo, y_hi, y_log) if v <= y_reach else 1.0) * ph
 
     keys = result.varied_keys()
     out = [
@@ -85,10 +101,12 @@ def pareto_svg(
     for i in np.flatnonzero(ok):
         if i in on_front:
             continue
-        out.append(
-            f"<circle cx='{px(x[i]):.1f}' cy='{py(y[i]):.1f}' r='1.6' fill='#9aa5c4' "
-            f"data-index='{i}'/>"
+        look = (
+            "r='2.2' fill='none' stroke='#6b7aa1' data-beyond='1'"
+            if beyond[i]
+            else "r='1.6' fill='#9aa5c4'"
         )
+        out.append(f"<circle cx='{px(x[i]):.1f}' cy='{py(y[i]):.1f}' {look} data-index='{i}'/>")
     if front.size:
         path = " ".join(f"{px(x[i]):.1f},{py(y[i]):.1f}" for i in front)
         out.append(f"<polyline points='{path}' fill='none' stroke='#d95f02' stroke-width='1.5'/>")
@@ -112,8 +130,15 @@ def pareto_svg(
         f"{html.escape(x_name)}</text>"
         f"<text transform='translate(18 {top + ph / 2}) rotate(-90)' text-anchor='middle' "
         f"data-axis='y'>{html.escape(y_name)}</text>"
-        f"<text x='{left + pw - 4}' y='{top + 16}' text-anchor='end' fill='#d95f02'>"
+        f"<text x='{left + pw - 4}' y='{top + 16}' text-anchor='end' fill='#d95f02' {HALO}>"
         "Pareto front (both smaller is better)</text>"
     )
+    if beyond.any():
+        n = int(beyond.sum())
+        out.append(
+            f"<text x='{left + pw - 4}' y='{top + 32}' text-anchor='end' fill='#4a5680' {HALO} "
+            f"data-beyond='{n}'>{n} {'design lies' if n == 1 else 'designs lie'} beyond the "
+            "axes (open, on the edge)</text>"
+        )
     out.append("</svg>")
     return "\n".join(out)

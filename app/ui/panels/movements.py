@@ -20,7 +20,7 @@ from app.model.evaluate import Evaluation, evaluate
 from app.studies.movements import DURATION_S, Movement, paper_movements, with_derivatives
 from app.studies.sizing import MotorVerdict, motor_duty, motor_verdict, sample_durations
 from app.ui.panels.files import send
-from app.ui.readouts.common import NMM_PER_NM
+from app.ui.readouts.common import NMM_PER_NM, y_axis_size
 from app.ui.readouts.movements import duty_html, movement_error_html, movement_maxima_html
 from app.ui.state import AppContext, Guard, Update
 
@@ -287,6 +287,10 @@ class Player:
             scales = {"x": {"time": False}, "y": {"auto": False, "range": (lo - pad, hi + pad)}}
             if h.scales != scales:
                 h.scales = scales
+            # room for the labels: "-6,000" needs more than uPlot's default, "-12,000" more
+            axes = ({}, {"size": y_axis_size((lo - pad, hi + pad), least_px=60)})
+            if tuple(h.axes) != axes:
+                h.axes = axes
             if tuple(h.series) != tuple(series):
                 h.series = tuple(series)
             h.data = (t, *lines, marker)

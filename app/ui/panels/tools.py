@@ -15,7 +15,7 @@ from app.studies.objectives import objective_value
 from app.studies.optimize import OptimisationResult, optimise_springs
 from app.studies.sizing import motor_verdict
 from app.ui.jobs import Jobs
-from app.ui.readouts.common import NMM_PER_NM
+from app.ui.readouts.common import NMM_PER_NM, y_axis_size
 from app.ui.readouts.tools import optimiser_error_html, optimiser_result_html, sizing_html
 from app.ui.state import AppContext, Update
 
@@ -133,12 +133,16 @@ class DesignTools:
         ev0 = evaluate(current, mov.dtheta_rad[idx])
         ev1 = evaluate(optimised, mov.dtheta_rad[idx])
         for h, j in zip(self.h_plots, (1, 4, 5), strict=True):
-            h.data = (
-                mov.t_s[idx],
+            lines = (
                 ev0.holding[:, j] * NMM_PER_NM,
                 ev0.balanced[:, j] * NMM_PER_NM,
                 ev1.balanced[:, j] * NMM_PER_NM,
             )
+            # a y axis wide enough for the labels ("-2,000": the default clips the sign)
+            axes = ({}, {"size": y_axis_size(np.concatenate(lines))})
+            if h.axes != axes:
+                h.axes = axes
+            h.data = (mov.t_s[idx], *lines)
             h.visible = True
 
     def apply(self) -> None:

@@ -28,7 +28,8 @@ def value_text(key: str, v: float) -> str:
 
 def map_html(r: study.StudyResult, figure: str, svg: str, stale: list[str]) -> str:
     """The heat map ``svg`` of ``figure`` with its caption, and a note when the design has
-    changed since (``stale``: the fields, besides the map's keys, that differ)."""
+    changed since (``stale``: the fields, besides the map's keys, that differ). No run time:
+    the same study draws the same picture (the CLI's ``study`` command prints the time)."""
     note = error_html(
         f"The design has changed since this map was made ({', '.join(stale)}): run the "
         "study again to see the map of the current design."
@@ -40,8 +41,7 @@ def map_html(r: study.StudyResult, figure: str, svg: str, stale: list[str]) -> s
         f"<div data-testid='study-map' "
         f"data-figure='{figure}' data-cells='{len(r)}'>{fit(svg)}"
         f"<p style='font-size:0.8em;margin:2px 0'>{len(r)} designs × {len(r.tasks)} poses of "
-        f"{', '.join(r.tasks.names)} "
-        f"in {r.seconds:.2f} s; grey: not a design (hover a cell for why). Ring: the "
+        f"{', '.join(r.tasks.names)}; grey: not a design (hover a cell for why). Ring: the "
         f"current design; red outline: the chosen cell.</p>{note}</div>"
     )
 

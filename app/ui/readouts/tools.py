@@ -13,24 +13,29 @@ def optimiser_error_html(error: str) -> str:
 
 def optimiser_result_html(rows: list[dict], label: str, n_tasks: int) -> str:
     """Current -> optimised springs. Each row: joint, b, c, d0, k pairs (before, after) in mm
-    and N/mm, and the motor figure before and after, N*mm."""
+    and N/mm, and the motor figure before and after, N*mm.
+
+    Two lines a spring (its current values, then the optimised ones with the motor figure's
+    change), one number a cell: the table fits the panel's width (about 380 px at 1280x800)."""
     cells = []
     for r in rows:
         (b0, b1), (c0, c1), (d0, d1), (k0, k1) = r["b"], r["c"], r["d0"], r["k"]
         fb, fa = r["motor"]
         cells.append(
-            f"<tr><td class='l'><b>{r['joint']}</b></td>"
-            f"<td>{b0:.0f} → {b1:.0f}</td><td>{c0:.0f} → {c1:.0f}</td>"
-            f"<td>{d0:.0f} → {d1:.0f}</td><td>{k0:.2f} → {k1:.2f}</td>"
-            f"<td data-testid='opt-{r['joint']}'>{fb:.0f} → {fa:.0f} "
-            f"({(fa - fb) / fb:+.0%})</td></tr>"
+            f"<tr><td class='l'><b>{r['joint']}</b> current</td>"
+            f"<td>{b0:.0f}</td><td>{c0:.0f}</td><td>{d0:.0f}</td><td>{k0:.2f}</td>"
+            f"<td>{fb:.0f}</td></tr>"
+            f"<tr style='border-bottom:1px solid #8882'><td class='l'>→ optimised</td>"
+            f"<td>{b1:.0f}</td><td>{c1:.0f}</td><td>{d1:.0f}</td><td>{k1:.2f}</td>"
+            f"<td data-testid='opt-{r['joint']}'><b>{fa:.0f}</b> ({(fa - fb) / fb:+.0%})</td></tr>"
         )
     return (
         f"{STYLE}<table class='exo-t' data-testid='optimiser-result'><tr><th class='l'>Spring"
         "</th><th>b mm</th><th>c mm</th><th>d0 mm</th><th>k N/mm</th>"
-        f"<th>{label} motor, N·mm</th></tr>{''.join(cells)}</table>"
-        f"<p class='exo-note'>Current → optimised, over {n_tasks} task poses. "
-        "Apply to try it in the scene; Undo returns to the current springs.</p>"
+        f"<th>{label} motor<br>N·mm</th></tr>{''.join(cells)}</table>"
+        f"<p class='exo-note'>Each spring's current values, then the optimised ones (the "
+        f"motor figure's change in brackets), over {n_tasks} task poses. Apply to try them in "
+        "the scene; Undo returns to the current springs.</p>"
     )
 
 
