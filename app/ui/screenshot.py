@@ -483,6 +483,11 @@ def _scroll_to_focus(page: Page, shot: Shot) -> None:
             "e => e.scrollIntoView({block: 'start'})"
         )
         return
+    if shot.optimise:  # the optimiser's result and its first chart
+        page.get_by_text("Spring optimiser", exact=True).first.evaluate(
+            "e => e.scrollIntoView({block: 'start'})"
+        )
+        return
     if shot.tab == "Compare A/B":  # the table
         page.locator('[data-testid="ab"]').first.evaluate("e => e.scrollIntoView({block: 'start'})")
         return
