@@ -221,17 +221,17 @@ def test_histogram_marker_at_the_subjects_value_its_label_above_the_bars(pop, ta
 
 
 # ---- the Pareto chart -----------------------------------------------------------------------
+def _value(t: ET.Element) -> float:
+    return float(t.text.replace(",", ""))
+
+
 def _axis_map(root: ET.Element, axis: str, log: bool) -> tuple[float, float]:
     """(a, b): pixel = a + b * f(value), f = log10 on a log axis, from the tick labels."""
-    texts = [t for t in root.iter(SVG + "text") if re.fullmatch(r"-?[\d.e+]+", t.text or "")]
+    texts = [t for t in root.iter(SVG + "text") if re.fullmatch(r"-?[\d.,e+]+", t.text or "")]
     if axis == "x":
-        pts = [
-            (float(t.text), float(t.get("x"))) for t in texts if t.get("text-anchor") == "middle"
-        ]
+        pts = [(_value(t), float(t.get("x"))) for t in texts if t.get("text-anchor") == "middle"]
     else:
-        pts = [
-            (float(t.text), float(t.get("y")) - 4) for t in texts if t.get("text-anchor") == "end"
-        ]
+        pts = [(_value(t), float(t.get("y")) - 4) for t in texts if t.get("text-anchor") == "end"]
     f = math.log10 if log else float
     (v0, p0), (v1, p1) = pts[0], pts[-1]
     b = (p1 - p0) / (f(v1) - f(v0))
@@ -320,3 +320,47 @@ def test_study_readouts_do_not_depend_on_the_run_time(pop, tasks):
         assert population_histogram_svg(pop, j, 434.0) == population_histogram_svg(
             pop_slow, j, 434.0
         )
+
+
+# ---- SVG charts: tick labels clear of the axis names ----------------------------------------
+def _name_x(root: ET.Element, axis: str) -> float:
+    """The x of a rotated axis name's baseline (its glyphs reach about 9 px left, 3 px right)."""
+    t = next(t for t in root.iter(SVG + "text") if t.get("data-axis") == axis)
+    return float(re.search(r"translate\(([-\d.]+)", t.get("transform")).group(1))
+
+
+def _check_left_ticks(root: ET.Element) -> list[str]:
+    room = _name_x(root, "y") + 4
+    labels = [t for t in root.iter(SVG + "text") if t.get("text-anchor") == "end" and
+              not t.get("data-beyond") and re.fullmatch(r"[-\d.,e+]+", t.text or "")]  # fmt: skip
+    assert labels
+    for t in labels:
+        assert float(t.get("x")) - text_px(t.text, 12) >= room, t.text
+    return [t.text for t in labels]
+
+
+def test_five_digit_ticks_clear_the_axis_names():
+    """Keys or figures in the ten thousands (N·mm torques, a grid in N·mm): the labels stay
+    left of the plot without running into the axis name, and read as numbers ("12,500")."""
+    from app.ui.figures.heatmap import heatmap_svg
+
+    xs, ys = np.linspace(0, 100, 5), np.linspace(10_000, 12_500, 6)
+    z = np.linspace(10_000, 62_500, 30).reshape(5, 6)
+    svg = heatmap_svg("x, mm", xs, "y, N·mm", ys, z, "z, N·mm", log=False, width=460, height=380)
+    root = ET.fromstring(svg)
+    assert "12,500" in _check_left_ticks(root)
+    z_name = _name_x(root, "z") - 10
+    bar = [t for t in root.iter(SVG + "text") if t.get("text-anchor") is None and t.get("x")]
+    bar = [t for t in bar if re.fullmatch(r"[-\d.,e+]+", t.text or "")]
+    assert len(bar) >= 3
+    for t in bar:  # the colour bar's labels, right of it, clear of the z name
+        assert float(t.get("x")) + text_px(t.text, 12) <= z_name, t.text
+    # a Pareto chart of figures in the ten thousands
+    d = Design.paper()
+    tasks = study.Tasks.from_segments(task_segments(d, ["movements"]))
+    bounds = {"b4": (120.0, 160.0), "d04": (40.0, 60.0)}
+    res = study.run(d, study.sample_values(d, bounds, 200, seed=1), tasks, [6.8, 6.8, 2.9, 2.9],
+                    varied=tuple(bounds))  # fmt: skip
+    big = dataclasses.replace(res, force_max=res.force_max * 50 + 10_000)
+    svg = pareto_svg(big, "peak_R4", "spring_force_R4", width=460, height=380)
+    assert any(len(t.replace(",", "")) >= 5 for t in _check_left_ticks(ET.fromstring(svg)))

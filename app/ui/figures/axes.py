@@ -1,5 +1,5 @@
 """What every study picture shares: the viridis colour of a value, round tick values (linear
-and logarithmic), number text, the font and the grey of a cell that is not a design."""
+and logarithmic), number and tick text, the font and the grey of a cell that is not a design."""
 
 from __future__ import annotations
 
@@ -56,3 +56,11 @@ def log_ticks(lo: float, hi: float) -> list[float]:
 
 def fmt(v: float) -> str:
     return f"{v:.4g}"
+
+
+def tick_text(v: float) -> str:
+    """A tick label: whole numbers up to a million with thousands separators ("12,500", not
+    "1.25e+04", which is wider and runs into the axis name), others as ``fmt``."""
+    if abs(v) < 1e6 and float(v) == round(v) and abs(v) >= 1000:
+        return f"{v:,.0f}"
+    return fmt(v)

@@ -11,7 +11,15 @@ import numpy as np
 
 from app.design.design import UNITS, Design
 from app.studies.study import StudyResult
-from app.ui.figures.axes import FONT, INVALID_FILL, colour, fmt, log_ticks, nice_ticks
+from app.ui.figures.axes import (
+    FONT,
+    INVALID_FILL,
+    colour,
+    fmt,
+    log_ticks,
+    nice_ticks,
+    tick_text,
+)
 from app.ui.figures.merit import FIGURES
 
 
@@ -106,11 +114,13 @@ def heatmap_svg(
         out.append(
             f"<line x1='{p:.1f}' y1='{top + ph}' x2='{p:.1f}' y2='{top + ph + 5}' stroke='#333'/>"
         )
-        out.append(f"<text x='{p:.1f}' y='{top + ph + 18}' text-anchor='middle'>{fmt(v)}</text>")
+        out.append(
+            f"<text x='{p:.1f}' y='{top + ph + 18}' text-anchor='middle'>{tick_text(v)}</text>"
+        )
     for v in nice_ticks(y[0], y[-1]) if ny > 1 else [y[0]]:
         p = py(v)
         out.append(f"<line x1='{left - 5}' y1='{p:.1f}' x2='{left}' y2='{p:.1f}' stroke='#333'/>")
-        out.append(f"<text x='{left - 8}' y='{p + 4:.1f}' text-anchor='end'>{fmt(v)}</text>")
+        out.append(f"<text x='{left - 8}' y='{p + 4:.1f}' text-anchor='end'>{tick_text(v)}</text>")
     out.append(
         f"<text x='{left + pw / 2}' y='{height - 14}' text-anchor='middle' data-axis='x'>"
         f"{html.escape(x_label)}</text>"
@@ -132,7 +142,7 @@ def heatmap_svg(
     ticks = log_ticks(z_lo, z_hi) if log else nice_ticks(z_lo, z_hi, 4)
     for v in ticks if z_hi > z_lo else [z_lo]:
         p = top + ph - scaled(v) * ph
-        out.append(f"<text x='{bx + bw + 4}' y='{p + 4:.1f}'>{fmt(v)}</text>")
+        out.append(f"<text x='{bx + bw + 4}' y='{p + 4:.1f}'>{tick_text(v)}</text>")
     out.append(
         f"<text transform='translate({width - 8} {top + ph / 2}) rotate(-90)' "
         f"text-anchor='middle' data-axis='z'>{html.escape(z_label)}"

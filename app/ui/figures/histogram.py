@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from app.ui.figures.axes import FONT, fmt, nice_ticks
+from app.ui.figures.axes import FONT, fmt, nice_ticks, tick_text
 
 MARGIN_PX = 12  # the least room between the axis and the range's first value, px
 
@@ -74,10 +74,12 @@ def histogram_svg(
         out.append(
             f"<line x1='{p:.1f}' y1='{top + ph}' x2='{p:.1f}' y2='{top + ph + 5}' stroke='#333'/>"
         )
-        out.append(f"<text x='{p:.1f}' y='{top + ph + 18}' text-anchor='middle'>{fmt(v)}</text>")
+        out.append(
+            f"<text x='{p:.1f}' y='{top + ph + 18}' text-anchor='middle'>{tick_text(v)}</text>"
+        )
     for v in nice_ticks(0, c_hi, 4):
         p = py(v)
-        out.append(f"<text x='{left - 6}' y='{p + 4:.1f}' text-anchor='end'>{fmt(v)}</text>")
+        out.append(f"<text x='{left - 6}' y='{p + 4:.1f}' text-anchor='end'>{tick_text(v)}</text>")
     out.append(
         f"<text x='{left + pw / 2}' y='{height - 14}' text-anchor='middle' data-axis='x'>"
         f"{html.escape(x_label)}</text>"

@@ -10,7 +10,7 @@ import numpy as np
 
 from app.design.design import UNITS
 from app.studies.study import StudyResult
-from app.ui.figures.axes import FONT, fmt, log_ticks, nice_ticks
+from app.ui.figures.axes import FONT, fmt, log_ticks, nice_ticks, tick_text
 from app.ui.figures.merit import FIGURES
 
 
@@ -119,10 +119,12 @@ def pareto_svg(
         )
     for v in log_ticks(x_lo, x_hi) if x_log else nice_ticks(x_lo, x_hi):
         p = px(v)
-        out.append(f"<text x='{p:.1f}' y='{top + ph + 18}' text-anchor='middle'>{fmt(v)}</text>")
+        out.append(
+            f"<text x='{p:.1f}' y='{top + ph + 18}' text-anchor='middle'>{tick_text(v)}</text>"
+        )
     for v in log_ticks(y_lo, y_hi) if y_log else nice_ticks(y_lo, y_hi):
         p = py(v)
-        out.append(f"<text x='{left - 8}' y='{p + 4:.1f}' text-anchor='end'>{fmt(v)}</text>")
+        out.append(f"<text x='{left - 8}' y='{p + 4:.1f}' text-anchor='end'>{tick_text(v)}</text>")
     x_name = f"{fx.label}, {fx.unit}" + (" (log scale)" if x_log else "")
     y_name = f"{fy.label}, {fy.unit}" + (" (log scale)" if y_log else "")
     out.append(
