@@ -151,7 +151,7 @@ PARTS = PAPER.replace(
     cable5=24.9,
     b5=176.9,
     c5=32.8,
-)  # fmt: skip  (the optimiser's written design)
+)  # fmt: skip  (a design the optimiser wrote: fixed test data)
 
 
 def _spring_mass_potential(design: Design, theta: np.ndarray) -> np.ndarray:

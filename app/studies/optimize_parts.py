@@ -60,6 +60,12 @@ MODES = ("tuned", "untuned", "nominal")
 SEARCH_POSES = 300  # task poses used while searching (every n-th); the result uses them all
 CHUNK = 8  # parts evaluated at a time, best lower bound first (measured best of 2-64)
 SEEDS = 3  # distinct parts refined from the grid
+# Nelder-Mead's iterations per refinement, by ranking. On the worst case (piecewise linear) it
+# crawls along a ridge rather than converging, and b, c are rounded to 0.1 mm after it. The
+# tuned ranking costs five corners and a fit per evaluation: over Mov 1-3 its 30 iterations
+# gave the design that 60 gave (R5 101.56 against 101.58 N*mm) in 60% of the evaluations; the
+# cheap rankings keep 60 (at 30 the listed parts' came out up to 1 N*mm worse).
+NM_ITERS = {"tuned": 30, "untuned": 60, "nominal": 60}
 TUNED_PENALTY = 10.0  # N*mm of tuned worst case per N*mm the listed part exceeds its cap
 
 
@@ -322,7 +328,7 @@ def _refine(j: _Joint, seed: tuple, box: np.ndarray, objective: str, rows) -> tu
         def f(x, idx=idx):
             return float(j.best(float(x[0]), float(x[1]), objective, idx, rows)[0][0])
 
-        x, _ = _nelder_mead(f, np.array([b, c]), box[:2], iters=60)
+        x, _ = _nelder_mead(f, np.array([b, c]), box[:2], iters=NM_ITERS[j.mode])
         b, c = float(x[0]), float(x[1])
         value, _ = j.best(b, c, objective, rows=rows)
         i_new = int(np.argmin(value))
