@@ -530,3 +530,43 @@ def test_the_browser_names_the_motors_of_the_one_verdict(app):
 
 def _size(html: str, joint: str) -> str:
     return re.search(rf"data-testid='size-{joint}'>([^<]*)<", html).group(1)
+
+
+def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(app):
+    """``?demo=1`` ticks the switch while the page loads: a page whose 3D view starts after
+    the demo's camera move missed it, and its first camera report (the old view) gets the
+    demo view; later reports (the user turning the view) are left alone."""
+    from app.ui.server import DEMO_CAMERA_SHIFT_M
+
+    class Camera:
+        def __init__(self, look_at):
+            self.look_at, self.position = np.asarray(look_at, float), np.zeros(3)
+            self.callbacks = []
+
+        def on_update(self, cb):
+            self.callbacks.append(cb)
+
+    class Client:
+        def __init__(self, look_at):
+            self.camera = Camera(look_at)
+
+    undemo_view = app._view
+    page = Client(undemo_view[0])  # a page showing the view from before the demo
+    app._client_connected(page)
+    with app.lock:
+        app.demo.show(True)
+    try:
+        look_at, position = app._view
+        # the demo view is the default one moved DEMO_CAMERA_SHIFT_M sideways, same height
+        assert np.linalg.norm(look_at - undemo_view[0]) == pytest.approx(DEMO_CAMERA_SHIFT_M)
+        assert look_at[2] == pytest.approx(undemo_view[0][2])
+        (reported,) = page.camera.callbacks
+        reported(page.camera)  # its first report: still the old view
+        np.testing.assert_allclose(page.camera.look_at, look_at)
+        np.testing.assert_allclose(page.camera.position, position)
+        page.camera.look_at = np.array([9.0, 9.0, 9.0])  # the user turns the view
+        reported(page.camera)
+        np.testing.assert_allclose(page.camera.look_at, [9.0, 9.0, 9.0])
+    finally:
+        with app.lock:
+            app.demo.show(False)

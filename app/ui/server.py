@@ -83,6 +83,8 @@ class PrototypeApp:
         with h_demo:
             self.demo = DemoPanel(self, self.player, on_toggle=self._demo_toggled)
         self._blocks.append(self.demo)
+        self._view: tuple[np.ndarray, np.ndarray] | None = None  # (look_at, position), world m
+        self.server.on_client_connect(self._client_connected)
         with self.lock:
             self.scene.load_robot(self._state.design, self._state.height_m)
             self._set_camera()
@@ -222,10 +224,27 @@ class PrototypeApp:
         target = target + shift_m * right / np.linalg.norm(right)
         cam = self.server.initial_camera
         cam.look_at, cam.position, cam.fov = target, target + offset, np.radians(45.0)
+        self._view = (target, target + offset)
         if shift_m or self.demo_shifted:
             for client in self.server.get_clients().values():
                 client.camera.look_at, client.camera.position = target, target + offset
         self.demo_shifted = bool(shift_m)
+
+    def _client_connected(self, client: viser.ClientHandle) -> None:
+        """A page's first camera report (its 3D view has started) after the demo view moved the
+        camera: a page whose view started late missed the move (``?demo=1`` ticks the switch
+        as the page loads), and is moved now."""
+        first = [True]
+
+        def reported(camera: viser.CameraHandle) -> None:
+            if not first[0]:
+                return
+            first[0] = False
+            view = self._view
+            if self.demo_shifted and view is not None and not np.allclose(camera.look_at, view[0]):
+                camera.look_at, camera.position = view
+
+        client.camera.on_update(reported)
 
 
 def _geometry_key(s: PrototypeState) -> tuple:
