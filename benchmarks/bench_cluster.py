@@ -29,6 +29,7 @@ from bench_model import machine  # noqa: E402
 
 from app import Design  # noqa: E402
 from app.model import kernel  # noqa: E402
+from app.model import params as model_params  # noqa: E402
 from app.studies import study  # noqa: E402
 from app.studies.tasks import task_segments  # noqa: E402
 
@@ -55,7 +56,9 @@ def main(argv: list[str] | None = None) -> None:
         f"single process: {n} candidates x {len(tasks)} poses in {best:.3f} s -> "
         f"{work / best / 1e6:.0f} M candidate-poses/s"
     )
-    P = kernel.params_batch({k: v for k, v in values.items() if k in kernel.TORQUE_KEYS})
+    P = model_params.params_batch(
+        {k: v for k, v in values.items() if k in model_params.TORQUE_KEYS}
+    )
     th0 = np.radians(d.theta0_deg)
     t0 = time.perf_counter()
     kernel.peaks(P, th0, tasks.dtheta_rad, tasks.bounds, parallel=False)

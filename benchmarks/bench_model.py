@@ -21,7 +21,7 @@ Prints, in one run, with the machine (CPU, cores, load) first:
 5. the time of one full design evaluation: stiffness synthesis + the three Table 3 movements at
    1000 samples each (maxima of |holding| and |balanced| per joint), median of many repeats,
    each on a freshly built design so that nothing is reused between repeats;
-5. the same for candidates evaluated in batches of 1000 (``app.model.kernel.params_batch`` +
+5. the same for candidates evaluated in batches of 1000 (``app.model.params.params_batch`` +
    ``app.model.kernel.peaks``: synthesis, Mov 1-3 x 1000 samples, per-movement maxima), compiled and
    numpy.
 
@@ -54,11 +54,8 @@ if str(ROOT) not in sys.path:
 
 from app import Design, evaluate  # noqa: E402
 from app.model import evaluate as model  # noqa: E402
-from app.model import (  # noqa: E402
-    kernel,
-    springs,
-    statics,  # noqa: E402
-)
+from app.model import kernel, springs, statics  # noqa: E402
+from app.model import params as model_params  # noqa: E402
 from app.studies.movements import paper_movements  # noqa: E402
 from app.studies.workspace import sample_increments  # noqa: E402
 
@@ -215,7 +212,7 @@ def machine() -> str:
 def batch_candidates(design: Design, n: int, seed: int = 5) -> dict[str, np.ndarray]:
     """``n`` candidates around ``design``: the R4 and R5 springs' b, c, d0 drawn at random."""
     rng = np.random.default_rng(seed)
-    values = {k: np.full(n, v) for k, v in kernel.design_values(design).items()}
+    values = {k: np.full(n, v) for k, v in model_params.design_values(design).items()}
     for j in ("4", "5"):
         values["b" + j] = rng.uniform(60.0, 200.0, n)
         values["c" + j] = rng.uniform(10.0, 60.0, n)
@@ -225,7 +222,7 @@ def batch_candidates(design: Design, n: int, seed: int = 5) -> dict[str, np.ndar
 
 def batch_evaluation(design: Design, values, movements_rad, force_numpy: bool):
     """Synthesis + per-movement maxima of every candidate (one batch)."""
-    P = kernel.params_batch(values)
+    P = model_params.params_batch(values)
     dtheta = np.vstack(movements_rad)
     bounds = kernel.segment_bounds([len(m) for m in movements_rad])
     return kernel.peaks(P, np.radians(design.theta0_deg), dtheta, bounds, force_numpy=force_numpy)
@@ -371,7 +368,7 @@ def main(argv: list[str] | None = None) -> None:
         # one thread's CPU time: what a core does, whatever else the machine is running
         from app.model import _kernel_jit
 
-        p = kernel.params(design)
+        p = model_params.params(design)
         cpu = []
         for _ in range(args.repeats):
             t0 = time.thread_time()

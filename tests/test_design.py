@@ -356,9 +356,9 @@ def test_save_into_a_missing_folder_names_the_folder_and_writes_nothing(tmp_path
 
 
 def test_old_import_paths_still_reach_the_one_statement_of_each_name():
-    """The field table moved to app.design.fields, g and the joints to app.core, sincos to
-    app.core.trig and MOTOR_JOINTS to app.core.joints: the old paths re-export the same objects."""
-    from app.core import joints, trig, units
+    """The field table moved to app.design.fields, g and the joints to app.core and
+    MOTOR_JOINTS to app.core.joints: the old paths re-export the same objects."""
+    from app.core import joints, units
     from app.design import actuators, fields
     from app.design.design import (
         DESCRIPTIONS,
@@ -370,11 +370,9 @@ def test_old_import_paths_still_reach_the_one_statement_of_each_name():
         G,
         Range,
     )
-    from app.model import statics
 
     assert FIELDS is fields.FIELDS and UNITS is fields.UNITS and Range is fields.Range
     assert DESCRIPTIONS is fields.DESCRIPTIONS and STIFFNESS_RANGE is fields.STIFFNESS_RANGE
     assert (JOINTS, SPRING_JOINTS) == (joints.JOINTS, joints.SPRING_JOINTS)
     assert actuators.MOTOR_JOINTS is joints.MOTOR_JOINTS
     assert G == units.G == 9.81
-    assert statics.sincos is trig.sincos

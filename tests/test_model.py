@@ -95,25 +95,26 @@ def test_single_pose_equals_the_batch_row():
 
 
 def test_threaded_path_equals_unthreaded_rows_exactly():
-    # N >= 200000 runs on the thread pool in 8192-row blocks; below it one thread does the
-    # same blocks. Elementwise numpy gives bit-identical rows either way, so compare exactly:
-    # the threaded result against 3 unthreaded slices (their block boundaries differ from the
-    # threaded run's) and against single-pose evaluations of scattered rows.
+    # N >= _PARALLEL_MIN runs the numpy route on the thread pool in blocks; below it one thread
+    # does the same blocks. Elementwise numpy gives bit-identical rows either way, so compare
+    # exactly: the threaded result against 3 unthreaded slices (their block boundaries differ
+    # from the threaded run's) and against single poses of scattered rows.
     d = Design.paper()
     n = 200_003
     assert n >= torque_route._PARALLEL_MIN  # stays on the threaded path if the threshold moves
     dth = ref.random_increments(d, np.random.default_rng(43), n)
-    ev = evaluate(d, dth)
+    theta0 = np.radians(d.theta0_deg)
+    hold, spring, _ = torque_route.torques_numpy(d, dth, theta0)
     cuts = [0, 70_001, 140_000, n]
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-        part = evaluate(d, dth[a:b])
-        np.testing.assert_array_equal(ev.holding[a:b], part.holding)
-        np.testing.assert_array_equal(ev.spring[a:b], part.spring)
-    assert np.all(ev.holding[:, 0] == 0.0)
+        part = torque_route.torques_numpy(d, dth[a:b], theta0)
+        np.testing.assert_array_equal(hold[a:b], part[0])
+        np.testing.assert_array_equal(spring[a:b], part[1])
+    assert np.all(hold[:, 0] == 0.0)
     for i in np.random.default_rng(44).integers(0, n, 200):
-        one = evaluate(d, dth[i])
-        np.testing.assert_array_equal(one.holding[0], ev.holding[i])
-        np.testing.assert_array_equal(one.spring[0], ev.spring[i])
+        one = torque_route.torques_numpy(d, dth[i : i + 1], theta0)
+        np.testing.assert_array_equal(one[0][0], hold[i])
+        np.testing.assert_array_equal(one[1][0], spring[i])
 
 
 def test_float32_and_integer_input_become_float64():

@@ -17,7 +17,7 @@ import pytest
 from app import Design, evaluate
 from app.core.errors import DesignError
 from app.model import kernel, springs
-from app.model.evaluate import torques_numpy
+from app.model.torques import torques_numpy
 from app.springs.geometry import SpringInstallation
 
 PAPER = Design.paper()
@@ -82,33 +82,28 @@ def test_a_slack_part_in_the_model_gives_zero_force_and_torque_where_slack():
     assert np.array_equal(ev.balanced[slack, 4], ev.holding[slack, 4])
 
 
-def test_the_compiled_kernel_refuses_a_slack_design_by_name_and_evaluate_uses_numpy():
-    with pytest.raises(ValueError, match="no slack rule"):
-        kernel.params(SLACK4)
+@pytest.mark.parametrize("design", [SLACK4, PAPER.replace(part4="ES-3.20-35.2-12", cable4=10.0)])
+def test_the_compiled_kernel_applies_the_slack_rule_as_numpy_does(design):
+    """The slack rule is part of the spring law (app.springs.law) that both routes compile or
+    call: where a part goes slack the compiled spring torque is exactly 0 as on numpy, and
+    elsewhere the two agree to 1e-12 of the spring torque scale. The second design (ES-3.20
+    behind 10 mm) stays taut over R4's range."""
+    if not kernel.fast_available():
+        pytest.skip(f"compiled kernel not in use: {kernel.backend()}")
     rng = np.random.default_rng(3)
-    lo, hi = np.asarray(SLACK4.dtheta_min_deg), np.asarray(SLACK4.dtheta_max_deg)
+    lo, hi = np.asarray(design.dtheta_min_deg), np.asarray(design.dtheta_max_deg)
     dtheta = np.radians(rng.uniform(lo, hi, (4000, 6)))
     dtheta[:, 4] = np.radians(np.linspace(-75, 75, 4000))
-    theta0 = np.radians(np.asarray(SLACK4.theta0_deg))
-    assert kernel.torques(SLACK4, dtheta, theta0) is None
-    ev = evaluate(SLACK4, dtheta)
-    _, spring, _ = torques_numpy(SLACK4, dtheta, theta0)
-    assert np.array_equal(ev.spring, spring)
-
-
-def test_a_part_that_never_goes_slack_still_runs_compiled_and_agrees():
-    """ES-3.20-35.2-12 behind 10 mm stays taut over R4's range: the kernel's F = k (d - d0) is
-    the part's law there, so the compiled (or kernel-numpy) route is kept and equals numpy."""
-    d = PAPER.replace(part4="ES-3.20-35.2-12", cable4=10.0)
-    assert not springs.can_slack(d)
-    kernel.params(d)  # not refused
-    lo, hi = np.asarray(d.dtheta_min_deg), np.asarray(d.dtheta_max_deg)
-    dtheta = np.radians(np.random.default_rng(4).uniform(lo, hi, (300, 6)))
-    theta0 = np.radians(np.asarray(d.theta0_deg))
-    fast = kernel.torques(d, dtheta, theta0)
-    ref = torques_numpy(d, dtheta, theta0)
-    if fast is not None:
-        assert np.allclose(fast[1], ref[1], rtol=0, atol=1e-12)
+    theta0 = np.radians(np.asarray(design.theta0_deg))
+    compiled = [np.empty((4000, 6)), np.empty((4000, 3)), np.empty((4000, 6))]
+    kernel.torques_into(design, dtheta, theta0, *compiled)
+    numpy_route = torques_numpy(design, dtheta, theta0)
+    slack = numpy_route[1][:, 1] == 0.0
+    assert slack.any() == springs.can_slack(design)
+    assert np.all(compiled[1][slack, 1] == 0.0)
+    scale = float(np.abs(numpy_route[1]).max())
+    for ours, ref in zip(compiled, numpy_route, strict=True):
+        assert np.abs(ours - ref).max() <= 1e-12 * scale
 
 
 def test_over_extension_is_refused_naming_spring_range_and_margin():

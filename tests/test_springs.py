@@ -104,7 +104,7 @@ def test_override_is_used_where_given():
 @pytest.mark.parametrize("design", designs(), ids=IDS)
 def test_lengths_equal_3d_distance_between_end_points(design):
     th = poses(design, seed=6)
-    s, c = statics.sincos(th)
+    s, c = np.sin(th), np.cos(th)
     np.testing.assert_allclose(
         springs.lengths_from_sincos(design, s, c),
         ref.spring_lengths(design, th),
@@ -139,7 +139,7 @@ def test_paper_lengths_by_hand_at_the_initial_pose():
 @pytest.mark.parametrize("design", designs(), ids=IDS)
 def test_spring_torque_is_minus_du_dtheta(design):
     th = poses(design, seed=8)
-    s, c = statics.sincos(th)
+    s, c = np.sin(th), np.cos(th)
     k = k_si(design)
     tau_s = springs.torques_from_sincos(design, s, c)
     grad_ref = ref.complex_step_gradient(lambda t: ref.spring_energy(design, t, k), th)

@@ -113,21 +113,6 @@ def test_torques_scale_linearly_with_the_masses():
     np.testing.assert_allclose(both, a + b, rtol=0, atol=1e-14 * scale)
 
 
-def test_sincos_agrees_with_numpy_to_an_ulp():
-    # Absolute error vs np.sin/np.cos <= 2 eps over two full turns (measured: 1 eps); for sin
-    # also within 4 ulp of the value itself. cos = (1 - t^2)/(1 + t^2) cancels near +-90 deg,
-    # so only its absolute error is small there, which is what the torques need.
-    x = np.concatenate([np.linspace(-2 * np.pi, 2 * np.pi, 400_001), np.arange(-8, 9) * np.pi / 4])
-    s, c = statics.sincos(x)
-    assert np.max(np.abs(s - np.sin(x))) <= 2 * EPS
-    assert np.max(np.abs(c - np.cos(x))) <= 2 * EPS
-    ulp = np.spacing(np.abs(np.sin(x)))
-    nonzero = np.abs(np.sin(x)) > 1e-300
-    assert np.max(np.abs(s - np.sin(x))[nonzero] / ulp[nonzero]) <= 4
-    assert statics.sincos(np.array([0.0]))[0][0] == 0.0
-    assert statics.sincos(np.array([np.pi]))[1][0] == -1.0
-
-
 def test_potential_energy_by_hand_at_the_initial_pose():
     # th = (0, -38, 0, 0, 106, 90) deg: z1 = -l1 sin th1 + a4 cos th4,
     # z2 = -l1 sin th1 + l4 cos th4 + a5 cos th5 (the human arm line through S).

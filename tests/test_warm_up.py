@@ -55,7 +55,7 @@ def test_after_warm_up_a_first_study_and_evaluate_compile_nothing(tmp_path):
     assert "NEW {}" in out.stdout, out.stdout  # nothing compiled after the warm-up
     before = eval(re.search(r"BEFORE (\{.*\})", out.stdout).group(1))  # noqa: S307 (our own dict)
     # every kernel but the tests' sine helper and the inlined pieces has been compiled (or loaded)
-    inlined = {"_sincos", "_extra_packing", "_extra_torques", "_rows_jit", "_peaks_jit", "_block"}
+    inlined = {"_sincos", "_block"}
     missing = [k for k, n in before.items() if n == 0 and k.split(".")[-1] not in inlined]
     assert missing == ["app.model._kernel_jit.sincos_array"], missing
 

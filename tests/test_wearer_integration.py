@@ -24,6 +24,7 @@ from app.io.report_wearer import wearer_block
 from app.io.torques import torques_text
 from app.io.trajectory import task_segments
 from app.model import kernel
+from app.model import params as model_params
 from app.studies import population, study
 from app.studies.movements import Movement, paper_movements
 from app.wearer import shoulder, wearer_report
@@ -237,7 +238,7 @@ def test_population_relief_equals_a_per_person_loop(springs):
     rel = population.wearer_relief(PAPER, bodies, segments, springs=springs)
     design = PAPER
     if springs == "kept":
-        k = kernel.stiffness_n_per_mm(kernel.design_values(PAPER))[0]
+        k = model_params.stiffness_n_per_mm(model_params.design_values(PAPER))[0]
         design = PAPER.replace(k1=float(k[0]), k4=float(k[1]), k5=float(k[2]))
     ref = _loop(design, bodies, segments)
     np.testing.assert_allclose(rel.shoulder_mean_pct, ref, atol=0.006)  # reports round to 0.01

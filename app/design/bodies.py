@@ -1,8 +1,9 @@
-"""Every mass the joints carry (issue 10): the arm segments, the exoskeleton's links and motors,
+"""Every mass the joints carry: the arm segments, the exoskeleton's links and motors,
 and a tool in the hand, as rigid bodies fixed to the chain's frames. SI units (kg, m, kg*m^2).
 
 One list, :func:`bodies`, is read by the URDF (its ``<inertial>`` elements, hence Pinocchio's
-dynamics) and by the statics below, so the two cannot drift apart.
+dynamics) and, through their first moments (:func:`moments`), by the statics of app.model, so
+the two cannot drift apart.
 
 Frames are the URDF links of ``app.model.tree`` (each one a frame of the A0..A5 chain):
 
@@ -34,7 +35,7 @@ import numpy as np
 
 from app.core.units import MM, MM_PER_M
 from app.design.actuators import MOTOR_JOINTS, load_catalogue
-from app.design.design import Design, G
+from app.design.design import Design
 
 # Bar section (in-plane width, thickness) and motor housings (radius, length), m. The drawn
 # geometry (app.export.urdf.exo) uses the same figures.
@@ -168,7 +169,7 @@ def _spring_ends(design: Design, joint: str):
 
 
 def spring_bodies(design: Design) -> list[Body]:
-    """Issue 19: each catalogue spring's wire mass (app.springs.parts.SpringPart.mass_kg) and
+    """Each catalogue spring's wire mass (app.springs.parts.SpringPart.mass_kg) and
     its threaded adjuster (``adjuster_kg``) as point masses. A simpler placement than the
     spring's own mid-point, exact in statics for a uniform body along the line between its
     ends: half the spring's mass at its anchor, half at its attachment; the adjuster (in line
@@ -196,7 +197,7 @@ def bodies(design: Design) -> list[Body]:
     return arm_segments(design) + device_bodies(design)
 
 
-# ---- statics of the extra masses ---------------------------------------------------------------
+# ---- first moments of a set of bodies (the statics of app.model read them) ------------------
 @dataclass(frozen=True)
 class Moments:
     """First moments of a set of bodies in the chain's canonical frames (kg, kg*m).
@@ -278,43 +279,6 @@ def has_extra_masses(design: Design) -> bool:
     """True when the design carries any mass beyond the paper's m1 and m2 (cached per design:
     every evaluate asks)."""
     return bool(device_bodies(design))
-
-
-def holding_from_moments(
-    mo: Moments, design: Design, s: np.ndarray, c: np.ndarray, out: np.ndarray | None = None
-) -> np.ndarray:
-    """Holding torques dV/dth (N*m, (N, 6)) of the bodies summarised by ``mo``, from sin/cos of
-    the absolute angles (N, 6; column 0 never read). The derivatives of :class:`Moments`'
-    potential, written out; ``out`` (N, 6) is filled if given."""
-    l1 = design.l1 * MM
-    s1, s2, s3, s4, s5 = (s[:, i] for i in range(1, 6))
-    c1, c2, c3, c4, c5 = (c[:, i] for i in range(1, 6))
-    K, U, F = mo.K, mo.U, mo.F
-    Wx = K[X] + c4 * U[X] + s4 * U[Z] + c5 * F[X] + s5 * F[Z]
-    Wy = K[Y] + U[Y] + F[Y]
-    Wz = K[Z] - s4 * U[X] + c4 * U[Z] - s5 * F[X] + c5 * F[Z]
-    if out is None:
-        out = np.empty_like(s)
-    out[:, 0] = 0.0  # R0 turns about the vertical
-    out[:, 1] = G * (c1 * (mo.p1[Y] - l1 * (mo.m_f1 + mo.m2 + mo.m3)) - s1 * mo.p1[Z])
-    out[:, 2] = G * (c2 * (mo.p2[Y] + s3 * Wx + c3 * Wy) - s2 * (mo.p2[Z] + Wz))
-    out[:, 3] = G * s2 * (c3 * Wx - s3 * Wy)
-    s2s3 = s2 * s3
-    out[:, 4] = G * (s2s3 * (c4 * U[Z] - s4 * U[X]) - c2 * (c4 * U[X] + s4 * U[Z]))
-    out[:, 5] = G * (s2s3 * (c5 * F[Z] - s5 * F[X]) - c2 * (c5 * F[X] + s5 * F[Z]))
-    return out
-
-
-def extra_holding(design: Design, theta0: np.ndarray, dtheta: np.ndarray) -> np.ndarray | None:
-    """Holding torques (N*m, (N, 6)) of the device's own weight and the payload at
-    th = theta0 (6,) + dtheta (N, 6), rad; None when the design has no such mass (the paper),
-    so that it costs nothing there. Add it to the paper's two-mass closed forms."""
-    if not has_extra_masses(design):
-        return None
-    from app.core.trig import sincos  # the half-angle route, several times numpy's sin and cos
-
-    s, c = sincos(theta0 + dtheta)
-    return holding_from_moments(extra_moments(design), design, s, c)
 
 
 def spring_load_moments_kgmm(design: Design) -> tuple[float, float, float]:

@@ -339,6 +339,26 @@ def _opensim(design, dq, ev, path: Path, want, dyn) -> EngineResult:
 _RUNNERS = {"pinocchio": _pinocchio, "mujoco": _mujoco, "opensim": _opensim}
 
 
+def engine_balanced_nm(design: Design, dq: np.ndarray, engine: str) -> np.ndarray:
+    """The balanced torque (holding - spring, N*m, (N, 6)) at increments ``dq`` (N, 6) rad, as
+    ``engine`` ('pinocchio', 'mujoco' or 'opensim') computes it on a fresh export of
+    ``design``: the statics of :func:`crosscheck` without the comparison (ImportError when the
+    engine's package is missing)."""
+    from app.export.urdf import write_urdf_folder
+
+    dq = np.asarray(dq, dtype=float)
+    writers = {
+        "pinocchio": lambda tmp: write_urdf_folder(design, tmp / "urdf"),
+        "mujoco": lambda tmp: write_mjcf_folder(design, tmp / "mjcf", meshes=False),
+        "opensim": lambda tmp: write_osim_folder(design, tmp / "osim", meshes=False),
+    }
+    with tempfile.TemporaryDirectory(prefix="exoproto-engine-") as tmp_dir:
+        path = writers[engine](Path(tmp_dir))
+        res = _RUNNERS[engine](design, dq, None, path, filecheck.expected(design), None)
+    assert res.balanced_nm is not None
+    return res.balanced_nm
+
+
 def crosscheck(
     design: Design,
     dq: np.ndarray | None = None,

@@ -8,34 +8,10 @@ from functools import cached_property
 import numpy as np
 
 from app.core.errors import InputError
-from app.design import bodies, kinematics
+from app.design import kinematics
 from app.design.design import Design
-from app.model import kernel, springs, statics
-from app.model.torques import torques_numpy
-
-
-def torques(
-    design: Design, dtheta: np.ndarray, theta0: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Holding (N, 6), spring (N, 3) and balanced (N, 6) torques in N*m at th = theta0 (6,) +
-    dtheta (N, 6), rad, every mass in them: the arm's two, the device's links and motors and a
-    payload (issue 10).
-
-    The compiled kernel (app.model.kernel) when numba is installed: one pass, the device's
-    masses and payload included (a small batch before numba has loaded runs the kernel's own
-    operations in numpy: the same bits). Else the reference route: :func:`torques_numpy` (the
-    two masses) plus ``bodies.extra_holding`` added to holding and balanced. The two agree to a
-    few ulp (tested)."""
-    fast = kernel.torques(design, dtheta, theta0)
-    if fast is not None:
-        return fast
-    holding, spring, balanced = torques_numpy(design, dtheta, theta0)
-    # the device's own weight and a payload: an additive term, None for the paper
-    extra = bodies.extra_holding(design, theta0, dtheta)
-    if extra is not None:
-        holding += extra
-        balanced += extra
-    return holding, spring, balanced
+from app.model import springs
+from app.model.kernel import torques
 
 
 class Evaluation:
@@ -109,8 +85,7 @@ class Evaluation:
     @cached_property
     def spring_length(self) -> np.ndarray:
         """d1, d4, d5 in m, (N, 3)."""
-        s, c = statics.sincos(self.theta)
-        return springs.lengths_from_sincos(self.design, s, c)
+        return springs.lengths_from_sincos(self.design, np.sin(self.theta), np.cos(self.theta))
 
     @cached_property
     def spring_force(self) -> np.ndarray:
@@ -130,7 +105,7 @@ _warned_degrees = False
 def _column_extremes(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per-column min and max of a C-ordered (N, 6) array. numpy reduces along axis 0 of a
     narrow array ten times slower than over wide rows, so blocks of 100 poses are laid out as
-    rows of 600 first (measured on 1 M poses: 3 ms instead of 29 ms for each)."""
+    rows of 600 first."""
     n = (x.shape[0] // 100) * 100
     parts_min, parts_max = [], []
     if n:

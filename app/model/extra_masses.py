@@ -1,7 +1,6 @@
-"""The extra-mass packing of the batch kernel (issue 19): parameters 18-30 of
-app.model.kernel / app.model._kernel_jit, the first moments of the device's links, motors and
-payload (app.design.bodies: ``moments`` / ``holding_from_moments``, the whole-load statics),
-and the springs' extra load (``spring_load_moments_kgmm``), for a batch of study candidates.
+"""The DEVICE block of the model's parameter vector (app.model.terms): the first moments of the
+device's links, motors and payload (app.design.bodies.moments) times g, and the springs' extra
+load (``spring_load_moments_kgmm``), for one design or a batch of study candidates.
 
 Both are affine in the lengths LENGTH_KEYS (the bodies' masses and centre keys are not study
 keys), so a batch costs the base design's row plus one row per varied length. SI (N*m) and
@@ -17,10 +16,15 @@ from typing import Any
 import numpy as np
 
 from app.core.units import MM
-from app.design.bodies import device_bodies, has_extra_masses, moments, spring_load_moments_kgmm
+from app.design.bodies import (
+    Moments,
+    device_bodies,
+    has_extra_masses,
+    moments,
+    spring_load_moments_kgmm,
+)
 from app.design.design import Design, G
 
-N_EXTRA = 13  # parameters 18-30 of the kernel
 # the lengths the device's first moments depend on (affinely: app.design.bodies.moments), mm
 LENGTH_KEYS = ("l1", "r2", "r3", "l4", "l5")
 
@@ -39,14 +43,18 @@ class _Lengths:
         return getattr(self._design, name)
 
 
-def extra_row(design) -> np.ndarray:
-    """Parameters 18-30 of ``design`` (a Design or :class:`_Lengths`), SI (N*m): g times
-    [p1_y - l1 (m_f1 + m2 + m3), p1_z, p2_y, p2_z, K, U, F] of the device's bodies and payload
-    (app.design.bodies.Moments), the coefficients of holding_from_moments."""
-    mo = moments(design, device_bodies(design))
-    l1 = design.l1 * MM
-    head = [mo.p1[1] - l1 * (mo.m_f1 + mo.m2 + mo.m3), mo.p1[2], mo.p2[1], mo.p2[2]]
+def moments_row(mo: Moments, l1_m: float) -> np.ndarray:
+    """The DEVICE block (13,) of app.model.terms, SI (N*m), of the bodies summarised by ``mo``
+    (app.design.bodies.Moments): g times [p1_y - l1 (m_f1 + m2 + m3), p1_z, p2_y, p2_z, K, U,
+    F], the coefficients of app.model.terms.device_holding."""
+    head = [mo.p1[1] - l1_m * (mo.m_f1 + mo.m2 + mo.m3), mo.p1[2], mo.p2[1], mo.p2[2]]
     return G * np.concatenate([head, mo.K, mo.U, mo.F])
+
+
+def extra_row(design) -> np.ndarray:
+    """The DEVICE block of ``design`` (a Design or :class:`_Lengths`): :func:`moments_row` of
+    its device's bodies and payload."""
+    return moments_row(moments(design, device_bodies(design)), design.l1 * MM)
 
 
 @lru_cache(maxsize=64)
@@ -65,7 +73,7 @@ def _load_row(design) -> np.ndarray:
 def extra_params(
     design: Design | None, values: dict[str, Any], size: int
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """The extra-mass packing of ``size`` candidates of ``design``: parameters 18-30 (C, 13)
+    """The DEVICE blocks of ``size`` candidates of ``design`` (C, 13)
     SI and the springs' extra load (C, 3) kg*mm, or (None, None) when ``design`` is None or has
     no device mass or payload. Both are affine in the lengths LENGTH_KEYS (the bodies' masses
     are not study keys): the base design's row plus, for each length that varies, its slope

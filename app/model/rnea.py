@@ -432,14 +432,11 @@ def backend() -> str:
 
 def _compiled(design, dtheta, velocity, acceleration, gravity) -> np.ndarray | None:
     """The compiled route's answer, or None where numpy should run: numba missing or refused,
-    or a small batch before anything has loaded numba (loading it costs 0.5-1.5 s once a
-    process; EXOPROTO_KERNEL=numba loads it for any batch)."""
+    or a batch smaller than app.model.kernel's LOAD_MIN_ROWS (the kernel's rule: loading numba
+    costs about a second once a process; EXOPROTO_KERNEL=numba compiles any batch)."""
     n = dtheta.shape[0]
-    if "jit" not in _STATE:
-        if kernel._mode() == "numpy" or not kernel._numba_installed():
-            return None
-        if n < kernel.LOAD_MIN_ROWS and kernel._mode() != "numba":
-            return None
+    if not kernel.numba_allowed() or (kernel._mode() == "auto" and n < kernel.LOAD_MIN_ROWS):
+        return None
     jit = _jit()
     if jit is None:
         return None

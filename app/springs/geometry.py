@@ -1,4 +1,4 @@
-"""The one statement of the springs' geometry (Sect. 3.1, the model notes), numpy only.
+"""The springs' installation geometry (Sect. 3.1, the model notes), numpy only.
 
 Each spring's fixed end sits at distance c from its joint axis along the "up" axis of its
 mounting frame and its moving end at distance b along the driven link, so its length is
@@ -8,14 +8,12 @@ and cos(arm angle) = -sin th1 (d1^2 = b1^2 + c1^2 + 2 b1 c1 sin th1). For R4 and
 at th from +z: the arms align at th = 0 and cos(arm angle) = cos th.
 
 :class:`SpringInstallation` holds one installed spring (joint, b, c, d0, k in SI) and gives its
-length, extension, force, torque, lever arm, energy and its span over a joint range, and the
-one slack rule (issue 19): a catalogue part behind a cable/adjuster gives F = k (d - d0) in its
-working span and no force at all below it (``slack_below_m`` = cable + L0: the cable goes loose
-or the coils are closed and the hooks cannot push); the idealised springs (``slack_below_m`` =
--inf) keep the paper's law F = k (d - d0) everywhere. Over-extension is refused by the design
-(app.design.design), never extrapolated here. Every
-spring computation (the model's torques, the kernel's parameters, the design's checks, the
-studies' candidate checks, the optimisers) reads the geometry from here.
+length, extension, force, torque, lever arm, energy and its span over a joint range. The law
+itself (length, tension, torque, the slack rule) is stated once in :mod:`app.springs.law`; this
+class applies it to one installation. Over-extension is refused by the design
+(app.design.design), never extrapolated here. Every spring computation (the model's torques,
+the kernel's parameters, the design's checks, the studies' candidate checks, the optimisers)
+reads the geometry from here.
 """
 
 from __future__ import annotations
@@ -27,6 +25,7 @@ import numpy as np
 
 from app.core.joints import JOINT_COLUMN, SPRING_JOINTS
 from app.core.units import MM, N_PER_M_PER_N_PER_MM
+from app.springs import law
 
 __all__ = [
     "RANGE_GRID",
@@ -45,11 +44,9 @@ COLLAPSE_FRACTION = 1e-6  # a spring shorter than this fraction of max(b, c) has
 
 
 def _arm_from_sincos(aligned_rad: float, s, c):
-    """cos(arm angle) and its derivative d/dth from sin th, cos th: the arm angle is
-    th - aligned_rad, so (cos th, -sin th) for aligned 0 and (-sin th, -cos th) for -pi/2."""
-    if aligned_rad == 0.0:
-        return c, -s
-    return -s, -c
+    """cos(arm angle) and its derivative d/dth from sin th, cos th (app.springs.law: arm_hinge
+    for the arms aligned at 0, arm_r1 for -pi/2)."""
+    return law.arm_hinge(s, c) if aligned_rad == 0.0 else law.arm_r1(s, c)
 
 
 def arm_cos(joint: str, theta_rad) -> np.ndarray:
@@ -127,12 +124,6 @@ class SpringInstallation:
         """True for a part (a finite slack length), False for an idealised spring."""
         return bool(np.isfinite(self.slack_below_m))
 
-    def _taut(self, d, value):
-        """``value`` where the spring is taut (d >= slack_below_m), 0 where it is slack."""
-        if not self.has_slack:
-            return value
-        return np.where(np.real(d) < self.slack_below_m, 0.0 * value, value)
-
     def can_slack(self, lo_rad: float, hi_rad: float) -> bool:
         """True when the spring goes slack somewhere in [lo, hi] (its shortest length there is
         below slack_below_m): the formulas of the compiled kernel do not hold for it."""
@@ -176,15 +167,14 @@ class SpringInstallation:
         return self.b2_plus_c2_m2 - self.two_bc_m2 * cos_arm
 
     def length_from_arm(self, cos_arm):
-        """Spring length d (anchor to attachment), m."""
-        return np.sqrt(self.length_sq_from_arm(cos_arm))
+        """Spring length d (anchor to attachment), m (:func:`app.springs.law.length`)."""
+        return law.length(self.b2_plus_c2_m2, self.two_bc_m2, cos_arm)
 
     def torque_from_arm(self, cos_arm, dcos):
-        """Spring torque about the joint, -dU/dth with U = k/2 (d - d0)^2, N*m: dd/dth =
-        -b c dcos/dth / d, so -dU/dth = k b c (1 - d0/d) dcos/dth (Eqs. 45-47 read as in the
-        notes: cos th1 for R1, sin th for R4 and R5)."""
+        """Spring torque about the joint, -dU/dth, N*m (:func:`app.springs.law.torque`; Eqs.
+        45-47 read as in the notes: cos th1 for R1, sin th for R4 and R5)."""
         d = self.length_from_arm(cos_arm)
-        return self._taut(d, self.kbc_nm * (1.0 - self.d0_m / d) * dcos)
+        return law.torque(self.kbc_nm, self.d0_m, self.slack_below_m, d, dcos)
 
     def lever_arm_from_arm(self, cos_arm, dcos):
         """Torque per newton of spring tension, m: b c dcos/dth / d."""
@@ -204,8 +194,9 @@ class SpringInstallation:
         return self.length_m(theta_rad) - self.d0_m
 
     def force_from_length(self, d_m):
-        """Spring tension at length d (m): k (d - d0), 0 where slack (d < slack_below_m), N."""
-        return self._taut(d_m, self.k_n_per_m * (d_m - self.d0_m))
+        """Spring tension at length d (m): k (d - d0), 0 where slack (d < slack_below_m), N
+        (:func:`app.springs.law.tension`)."""
+        return law.tension(self.k_n_per_m, self.d0_m, self.slack_below_m, d_m)
 
     def force_n(self, theta_rad):
         """Spring tension k (d - d0) (0 where slack), N."""

@@ -21,7 +21,6 @@ import numpy as np
 
 from app.core.errors import ExoProtoError, InputError, choice_error
 from app.core.joints import JOINT_COLUMN, SPRING_JOINTS, SPRING_LINK
-from app.core.trig import sincos
 from app.core.units import MM, NMM_PER_NM
 from app.design.design import Design
 from app.design.kinematics import theta_rad
@@ -169,7 +168,7 @@ def optimise_springs(
     bounds = Bounds() if bounds is None else bounds
     theta = theta_rad(design, dtheta_rad)
     hold_all = holding_torques(design, theta)
-    s, c = sincos(theta)
+    s, c = np.sin(theta), np.cos(theta)
     spring_all = torques_from_sincos(design, s, c)
     changes: dict[str, float] = {}
     results = []

@@ -23,13 +23,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.core.joints import JOINT_COLUMN, SPRING_JOINTS
-from app.core.trig import sincos
 from app.core.units import MM, NMM_PER_NM
 from app.design.design import Design
 from app.design.kinematics import theta_rad
 from app.model import springs
 from app.model.evaluate import evaluate
-from app.model.statics import holding_torques
+from app.model.statics import bodies_holding, holding_torques
 from app.springs.catalogue import SpringCatalogue, default_catalogue
 from app.springs.geometry import SpringInstallation
 from app.springs.parts import (
@@ -207,8 +206,7 @@ class _Joint:
         link, point = bodies._spring_ends(design, self.joint)[1]
         unit = np.asarray(point) / max(abs(x) for x in point)  # 1 kg at 1 m along the link
         body = bodies.Body("unit", link, 1.0, tuple(unit), (0.0, 0.0, 0.0))
-        mo = bodies.moments(design, [body])
-        self.w = bodies.holding_from_moments(mo, design, s, c)[:, JOINT_COLUMN[self.joint]]
+        self.w = bodies_holding(design, [body], s, c)[:, JOINT_COLUMN[self.joint]]
 
     def terms(self, b: float, c: float, rows=slice(None)):
         """hold (N*mm), u = b c dcos/dth (mm^2) and v = -u / d (mm) at the task poses (b, c mm)."""
@@ -391,7 +389,7 @@ def optimise_spring_parts(
     catalogue = design.catalogue or default_catalogue() if catalogue is None else catalogue
     parts = _PartArrays(list(catalogue.parts.values()))
     theta = theta_rad(design, dtheta_rad)
-    s, c = sincos(theta)
+    s, c = np.sin(theta), np.cos(theta)
     before_ev = evaluate(design, dtheta_rad)
     step = max(1, len(dtheta_rad) // SEARCH_POSES)
     rows = slice(None, None, step)

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.joints import JOINT_COLUMN, SPRING_JOINTS
-from app.core.trig import sincos
 from app.core.units import MM, MM_PER_M, NMM_PER_NM
 from app.design.design import Design
 from app.model import springs
@@ -98,7 +97,7 @@ def tolerance_sensitivity(design: Design, dtheta_rad: np.ndarray) -> tuple[Sensi
     tolerance box is at one of its corners, which are all evaluated. An idealised spring varies
     k only (d0 kept) and has no adjuster."""
     ev = evaluate(design, dtheta_rad)
-    s, c = sincos(ev.theta)
+    s, c = np.sin(ev.theta), np.cos(ev.theta)
     lever = springs.lever_arms_from_sincos(design, s, c)  # m
     d_mm = ev.spring_length * MM_PER_M
     rules = design.install_rules()

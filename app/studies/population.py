@@ -36,6 +36,7 @@ from app.design import body
 from app.design.design import Design
 from app.design.fields import STIFFNESS_KEYS
 from app.model import extra_masses, kernel
+from app.model import params as model_params
 from app.model import springs as model_springs
 from app.springs import synthesis
 from app.studies import study
@@ -362,7 +363,7 @@ def wearer_relief(
     if springs not in WEARER_SPRINGS:
         raise choice_error("springs", springs, list(WEARER_SPRINGS))
     if springs == "kept":
-        k = kernel.stiffness_n_per_mm(kernel.design_values(design))[0]
+        k = model_params.stiffness_n_per_mm(model_params.design_values(design))[0]
         design = design.replace(**{key: float(v) for key, v in zip(STIFFNESS_KEYS, k, strict=True)})
     if segments is None:
         segments = [(n, m.dtheta_rad) for n, m in paper_movements(WEARER_SAMPLES).items()]

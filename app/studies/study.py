@@ -28,6 +28,7 @@ from app.core.units import MM_PER_M, NMM_PER_NM
 from app.design.design import Design
 from app.design.fields import UNITS
 from app.model import extra_masses, kernel
+from app.model import params as model_params
 from app.springs.geometry import SpringInstallation
 
 # re-exported: a study's candidates are made and checked in app.studies.candidates
@@ -351,11 +352,11 @@ def run(
     n_seg = len(tasks.names)
     peaks = kernel.Peaks(*(np.full((size, n_seg, w), np.nan) for w in (6, 6, 3, 3)))
     if idx.size:
-        keys = (*kernel.TORQUE_KEYS, *extra_masses.LENGTH_KEYS)
+        keys = (*model_params.TORQUE_KEYS, *extra_masses.LENGTH_KEYS)
         sub = {k: v[idx] for k, v in values.items() if k in keys}
-        P = kernel.params_batch(sub, design)
+        P = model_params.params_batch(sub, design)
         _, load = extra_masses.extra_params(design, sub, idx.size)
-        stiffness[idx] = kernel.stiffness_n_per_mm(sub, load)
+        stiffness[idx] = model_params.stiffness_n_per_mm(sub, load)
         step = chunk or chunk_size(len(tasks))
         chunks = [P[i : i + step] for i in range(0, P.shape[0], step)]
         shared = {

@@ -81,12 +81,8 @@ def from_joint_torques(
 
 def _arm_and_payload_holding(design: Design, theta: np.ndarray) -> np.ndarray:
     """Holding torques (N*m, (N, 6)) of the arm (m1, m2) and the payload alone: no device."""
-    s, c = np.sin(theta), np.cos(theta)
-    out = statics.holding_from_sincos(design, s, c)
     payload = [b for b in bodies.device_bodies(design) if b.name == "payload"]
-    if payload:
-        out += bodies.holding_from_moments(bodies.moments(design, payload), design, s, c)
-    return out
+    return statics.bodies_holding(design, payload, np.sin(theta), np.cos(theta), arm=True)
 
 
 def _load(p: Poses, tau_nm: np.ndarray) -> WearerLoad:
