@@ -18,7 +18,7 @@ import pytest
 
 from app import Design, evaluate
 from app.design import kinematics
-from app.model import springs, statics
+from app.model import springs
 
 RTOL = 1e-9
 DESIGN_SEEDS = (21, 22, 23)

@@ -23,7 +23,6 @@ from app.io.report_text import format_report
 from app.io.report_wearer import wearer_block
 from app.io.torques import torques_text
 from app.io.trajectory import task_segments
-from app.model import kernel
 from app.model import params as model_params
 from app.studies import population, study
 from app.studies.movements import Movement, paper_movements
