@@ -7,9 +7,9 @@ that ``evaluate`` works in metres, kilograms and newtons.
 
 Defaults are the paper's: Table 1 (geometry and masses), Table 2 (initial angles and permitted
 increments) and the spring installation of Sect. 4.3 (b1 = 0.5 l1, b4 = a4, b5 = a5,
-c = 30 mm, d01 = 20 mm, d04 = 50 mm, d05 = 35 mm). The whole-load keys of issue 10 (payload,
-the exoskeleton's link and motor masses, the arm's radii of gyration) default to the paper's
-model: no mass beyond m1 and m2 (app.design.bodies turns them into bodies).
+c = 30 mm, d01 = 20 mm, d04 = 50 mm, d05 = 35 mm). The whole-load keys (payload, the
+exoskeleton's link and motor masses, the arm's radii of gyration) default to the paper's model:
+no mass beyond m1 and m2 (app.design.bodies turns them into bodies).
 """
 
 from __future__ import annotations
@@ -411,14 +411,14 @@ def _validate(d: Design) -> None:
             )
             raise DesignError(key, value, expected)
     _check_springs_never_collapse(d)
-    refuse_over_extension(d, parts)  # issue 19: refused, never extrapolated
+    refuse_over_extension(d, parts)  # an over-extended part: refused, never extrapolated
     if words := d.install_rules().inconsistency():
         raise DesignError("adjuster_min_mm", d.adjuster_min_mm, words)
     _validate_load(d)
 
 
 def _validate_load(d: Design) -> None:
-    """The issue-10 keys: masses >= 0, centres finite, radii of gyration within (0, 1)."""
+    """The whole-load keys: masses >= 0, centres finite, radii of gyration within (0, 1)."""
     # payload_kg and the link masses: their plausible ranges in FIELDS
     for key in LINK_COM_KEYS:
         value = getattr(d, key)

@@ -37,7 +37,7 @@ STIFFNESS_KEYS = ("k1", "k4", "k5")
 PART_KEYS = ("part1", "part4", "part5")
 _CABLES = ("cable1", "cable4", "cable5")
 ANGLE_LISTS = ("theta0_deg", "dtheta_min_deg", "dtheta_max_deg")
-# The whole load (issue 10): a tool in the hand, the exoskeleton's own links and motors, and the
+# The whole load: a tool in the hand, the exoskeleton's own links and motors, and the
 # arm segments' radii of gyration for dynamics. Every default gives the paper's model exactly.
 DEVICE_LINKS = ("link1", "link2", "link3", "link4", "link5")
 _LINK_MASSES = tuple(f"{k}_kg" for k in DEVICE_LINKS)
@@ -194,7 +194,7 @@ FIELDS: dict[str, tuple[str, str, Range | None]] = {
         Range(0, 200, _CABLE),
     ),
 }
-# Installation rules of catalogue springs (issue 19; app.springs.parts.InstallRules): every
+# Installation rules of catalogue springs (app.springs.rules.InstallRules): every
 # part spring is checked against them (app.model.springs.spring_check says which are broken or
 # bind) and the parts optimiser keeps to them. They do not touch idealised springs.
 _RULE = "what a designer accepts for a catalogue spring; loosen it knowingly"

@@ -1,4 +1,4 @@
-"""Inverse dynamics of the whole load (issue 10) by Pinocchio on the generated URDF, SI units:
+"""Inverse dynamics of the whole load by Pinocchio on the generated URDF, SI units:
 the reference route. ``evaluate`` runs ``app.model.rnea`` (no Pinocchio, batched); this module
 stays the independent check it is tested against (tests/test_rnea.py, tests/test_dynamics.py)
 and the Pinocchio model for the cross-checks and the benchmark.
@@ -104,8 +104,8 @@ def mass_matrix(design: Design, dtheta: np.ndarray) -> np.ndarray:
     """Joint-space mass matrix M(q), (N, 6, 6) kg*m^2, by Pinocchio's CRBA (R0..R5 order).
 
     Trap (Pinocchio 4.1 with mimic joints): CRBA adds the mimic joints' blocks into ``data.M``
-    without clearing them, so a Data reused from an earlier call gives a wrong M (measured:
-    errors of 0.4-1.3 kg*m^2 from the second pose on). A fresh Data per pose avoids it; RNEA is
+    without clearing them, so a Data reused from an earlier call gives a wrong M (off by
+    0.4-1.3 kg*m^2 from the second pose on). A fresh Data per pose avoids it; RNEA is
     not affected (tests/test_dynamics.py checks both against an independent Lagrangian).
     """
     rb = rigid_body_model(design)

@@ -14,8 +14,8 @@ What the file carries (SI units: m, kg, rad, N, N*m):
 - the three springs as spatial tendons ``spring_R1``, ``spring_R4``, ``spring_R5`` with the
   design's stiffness (N/m) and free length d0 (``springlength``, m), strung between the sites
   ``R*_anchor`` (c up the mounting frame's z axis) and ``R*_attach`` (b along the driven link),
-  the geometry of ``app.model.springs`` (its d is the tendon length); a catalogue part (issue
-  "Springs that can be built") is its rate and equivalent free length, with its working span
+  the geometry of ``app.model.springs`` (its d is the tendon length); a catalogue part
+  (app.springs.parts) is its rate and equivalent free length, with its working span
   recorded as the tendon's ``range`` (not enforced: ``limited="false"``);
 - m1 and m2 on the human upper arm and forearm (centres on the human arm line through S, as in
   the model notes), with the URDF's segment inertias;
@@ -86,7 +86,7 @@ SPRING_RGBA = {"R1": (0.85, 0.2, 0.2, 1), "R4": (0.2, 0.7, 0.2, 1), "R5": (0.9, 
 # solref MuJoCo allows at a 1 ms step (time constant 2 steps), impedance near 1; joint limits
 # likewise (2 ms, impedance 0.99-0.999: MuJoCo's default 20 ms let a falling arm pass its limit
 # by 25 deg).
-# Measured (tests/test_mjcf_sim.py, paper, a random design, the loaded realistic.json): 2 s
+# What they give (tests/test_mjcf_sim.py: paper, a random design, the loaded realistic.json): 2 s
 # unpowered fall from rest with damping 0, 1 or 10 N*m*s/rad on every joint: loop ties within
 # 3.2e-5 m, joints within 0.6 deg of their ranges; position servos kp = 300, kv = 10: 1.5e-5 m,
 # 0.02 deg. The cost of the soft ties: holding a loaded pose still they sag by 1e-8 m.

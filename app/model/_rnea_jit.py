@@ -7,8 +7,8 @@ over the block's poses per step (its sines and cosines, its parent's motion carr
 joint, the turn, the body's force and moment; then backwards, the force and moment carried to
 the parent), every quantity a contiguous row of the block, so that the loops vectorise. The
 sine and cosine are ``app.model._kernel_jit._sincos`` (fdlibm's, branch-free, ~1 ulp). Blocks
-of 64 poses keep the scratch rows (17 per body) in the core's L2 cache (measured on the 2-core
-AMD EPYC of issue 21, same load: 64-128 poses twice as fast as one pose at a time, 512 slower).
+of 64 poses keep the scratch rows (17 per body) in a core's L2 cache, where the blocked loop runs
+about twice as fast as one pose at a time; much larger blocks spill out of it and lose that.
 Serial and nogil: app.model.rnea hands chunks of poses to threads. The numpy route stays the
 reference the tests compare against.
 """

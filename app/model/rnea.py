@@ -50,7 +50,9 @@ from app.core.units import G
 from app.design.design import Design
 from app.model import kernel
 
-_BLOCK = 2048  # poses per numpy block: each body's arrays stay in the caches (measured best)
+# poses per numpy block: large enough to amortise numpy's per-call cost, small enough that each
+# body's arrays stay in the caches
+_BLOCK = 2048
 _PRUNE_TOL = 0.0  # a body counts as massless only when everything about it is exactly zero
 
 
@@ -377,8 +379,8 @@ def inverse_dynamics(
 _JIT_BLOCK = 64  # poses per structure-of-arrays block (scratch in L2; see app.model._rnea_jit)
 # Large batches: chunks of poses handed to threads as they come free (the compiled loop releases
 # the GIL). Not numba's parallel loop: that splits the range evenly between its threads, so on a
-# shared machine the one that shares a core sets the time (measured on 2 loaded cores: slower
-# than one thread).
+# shared machine the thread whose core is busy sets the time (on 2 loaded cores, slower than
+# one thread).
 _THREAD_CHUNK = 16_384
 _PARALLEL_MIN_ROWS = 2 * _THREAD_CHUNK
 _POOL: ThreadPoolExecutor | None = None

@@ -23,8 +23,8 @@ no longer holds and the functions here say so instead of extrapolating:
 - d > L_c + L_max: over-extended, the coils take a permanent set (a design is refused);
 - F > F_max: over its maximum load (for a consistent part the same as over-extended).
 
-A designer also wants margins (issue 19), :class:`InstallRules`: the working load at most a
-fraction of the maximum load, a length margin to the maximum extension (and at least the
+A designer also wants margins, :class:`InstallRules` (app.springs.rules): the working load at
+most a fraction of the maximum load, a length margin to the maximum extension (and at least the
 free-length tolerance), the coil clear of the joint housing (c >= outer_d / 2 + clearance), a
 threaded adjuster in place of the cable (a length range and a travel kept for fitting) and a
 force limit. :func:`check_part` states each one that is broken or that binds.

@@ -1,4 +1,4 @@
-"""Installation rules of catalogue springs (issue 19): what a designer accepts, numpy only.
+"""Installation rules of catalogue springs: what a designer accepts, numpy only.
 
 Physics refuses a part stretched past its maximum extended length or load within its joint's
 range (:func:`over_extension_words`, :func:`refuse_over_extension`: the design is refused). Beyond
@@ -38,8 +38,8 @@ class SpringPart(Protocol):
 
 @dataclass(frozen=True)
 class InstallRules:
-    """What a designer accepts for a catalogue spring (issue 19; the design keys of the same
-    names, app.design.fields): mm, N, fractions."""
+    """What a designer accepts for a catalogue spring (the design keys of the same names,
+    app.design.fields): mm, N, fractions."""
 
     load_fraction: float = 0.8  # working load <= this x the part's maximum load
     margin_mm: float = 5.0  # to the maximum extended length (and >= the free-length tolerance)
