@@ -43,7 +43,7 @@ def register(sub) -> argparse.ArgumentParser:
     rank.add_argument(
         "--nominal",
         action="store_true",
-        help="rank parts as listed in the catalogue (the former default) instead of by the "
+        help="rank parts as listed in the catalogue instead of by the "
         "worst case over the stock tolerances after tuning the adjuster at fitting",
     )
     rank.add_argument(

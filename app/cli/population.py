@@ -1,6 +1,6 @@
 """``python -m app population``: one design worn by a sampled population of bodies (ANSUR II),
 with fixed springs or each spring's free length re-tuned per person; with ``--wearer``, the
-relief the springs give each wearer's shoulder instead (issue 18)."""
+relief the springs give each wearer's shoulder instead."""
 
 from __future__ import annotations
 

@@ -9,9 +9,10 @@ Where numba keeps the cache: NUMBA_CACHE_DIR when set (``--cache-dir`` sets it f
 else the ``__pycache__`` folder beside the source when that folder is writable (a checkout, a
 virtual environment); else, for a read-only install (a system site-packages), the user's own
 cache folder (~/.cache/numba; numba falls back to it by itself): then each user runs
-``python -m app warm-up`` once (measured: a read-only install's first study took 25.8 s without
-it, 3.1 s after it). A shared folder (``--cache-dir DIR``, users' NUMBA_CACHE_DIR=DIR) works only
-where the users can write to it: numba skips a cache folder it cannot write.
+``python -m app warm-up`` once (without it a read-only install's first study waits some 25 s
+for the compiler, with it about 3 s). A shared folder (``--cache-dir DIR``, users'
+NUMBA_CACHE_DIR=DIR) works only where the users can write to it: numba skips a cache folder it
+cannot write.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""``python -m app wearer``: the wearer's side at poses, along a trajectory or over a task set
-(issue 18): angles and range of motion, the shoulder's and elbow's moments without the device,
+"""``python -m app wearer``: the wearer's side at poses, along a trajectory or over a task set:
+angles and range of motion, the shoulder's and elbow's moments without the device,
 with springs only and with the motors on, the relief, the shoulder misalignment and the cuffs.
 Degrees in; deg, N*mm, N, kPa, mm out."""
 

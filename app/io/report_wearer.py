@@ -1,4 +1,4 @@
-"""The report's wearer block (issue 18) over the paper's movements: the moments the wearer's
+"""The report's wearer block over the paper's movements: the moments the wearer's
 muscles supply about the shoulder centre and at the elbow without the device, with the springs
 only and with the motors on, the relief, the shoulder misalignment, the cuffs' peak pressures
 against the published thresholds, and the range-of-motion check (N*mm, %, mm, N, kPa).

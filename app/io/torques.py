@@ -33,7 +33,7 @@ def torque_columns(dtheta_deg: np.ndarray, t: np.ndarray | None, ev: Evaluation)
         ("holding", ev.holding, JOINTS),
         ("spring", ev.spring, SPRING_JOINTS),
         ("balanced", ev.balanced, JOINTS),
-        ("inertial", ev.inertial, JOINTS),  # issue 10: the part due to motion
+        ("inertial", ev.inertial, JOINTS),  # the part due to motion
         ("required", ev.required, JOINTS),  # balanced + inertial
     ):
         cols += [Column(f"{kind}_{j}_nmm", arr[:, k] * NMM_PER_NM, 3) for k, j in enumerate(joints)]

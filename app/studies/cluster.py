@@ -1,12 +1,11 @@
 """Design studies and population checks on a Dask cluster (optional: ``pip install .[cluster]``).
 
 The candidates are cut into chunks; each chunk is one Dask task running the compiled kernel on
-one worker thread (``app.studies.study.evaluate_chunk`` with ``parallel=False``); the task set is
-sent
-to every worker once. Each candidate's numbers are computed by the same code whatever the
+one worker thread (``app.studies.study.evaluate_chunk`` with ``parallel=False``); the task set
+is sent to every worker once. Each candidate's numbers are computed by the same code whatever the
 chunking, so a cluster run equals the single-process run exactly (tested).
 
-Sizing (measured with benchmarks/bench_cluster.py, see the README): one worker thread does
+Sizing (benchmarks/bench_cluster.py, see the README): one worker thread does
 about 50 M candidate-poses a second (a candidate over Mov 1-3 is 3003 poses: about 17,000
 candidates a second); a LocalCluster of worker processes starts in about 5 s, and a task costs
 some 10-30 ms to schedule and return. A cluster pays off when the study would take a single

@@ -98,7 +98,7 @@ def paper_movements(
     return {name: paper_movement(name, samples, duration_s, profile_kind) for name in TABLE3_DEG}
 
 
-# ---- time derivatives of sampled trajectories (issue 10) --------------------------------------
+# ---- time derivatives of sampled trajectories -------------------------------------------------
 LOWPASS_ORDER = 4
 
 

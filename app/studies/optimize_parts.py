@@ -52,19 +52,21 @@ __all__ = [
     "optimise_spring_parts",
     "tolerance_sensitivity",
 ]
-# how candidates are ranked: "tuned" (default, issue 19): the worst over the tolerance corners
-# after the adjuster is re-set at fitting; "untuned": the worst over the corners with the
-# design's setting (the former --robust); "nominal": the catalogue's part as listed
+# how candidates are ranked: "tuned" (default): the worst over the tolerance corners after the
+# adjuster is re-set at fitting (app.studies.optimize_tuning); "untuned": the worst over the
+# corners with the design's setting (the CLI's --robust); "nominal": the catalogue's part as listed
 MODES = ("tuned", "untuned", "nominal")
 
 SEARCH_POSES = 300  # task poses used while searching (every n-th); the result uses them all
-CHUNK = 8  # parts evaluated at a time, best lower bound first (measured best of 2-64)
+# parts fitted at a time, best lower bound first: a small chunk stops soon after the best part, a
+# large one vectorises the fit; 8 is the fastest of 2-64
+CHUNK = 8
 SEEDS = 3  # distinct parts refined from the grid
 # Nelder-Mead's iterations per refinement, by ranking. On the worst case (piecewise linear) it
 # crawls along a ridge rather than converging, and b, c are rounded to 0.1 mm after it. The
-# tuned ranking costs five corners and a fit per evaluation: over Mov 1-3 its 30 iterations
-# gave the design that 60 gave (R5 101.56 against 101.58 N*mm) in 60% of the evaluations; the
-# cheap rankings keep 60 (at 30 the listed parts' came out up to 1 N*mm worse).
+# tuned ranking costs five corners and a fit per evaluation: over Mov 1-3, 30 iterations reach
+# the design 60 reach (R5 101.56 against 101.58 N*mm) with 60% of the evaluations; the cheap
+# rankings keep 60 (at 30 their listed parts come out up to 1 N*mm worse).
 NM_ITERS = {"tuned": 30, "untuned": 60, "nominal": 60}
 TUNED_PENALTY = 10.0  # N*mm of tuned worst case per N*mm the listed part exceeds its cap
 

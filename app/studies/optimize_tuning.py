@@ -1,4 +1,4 @@
-"""Stock tolerances and tuning at fitting (issue 19, item 3), numpy only.
+"""Stock tolerances and tuning at fitting, numpy only.
 
 A delivered spring's rate, initial tension and free length differ from the catalogue's (rate
 +-RATE_TOLERANCE, initial tension +-INITIAL_TENSION_TOLERANCE, free length +- the part's

@@ -254,7 +254,7 @@ def run(
     return PopulationResult(bodies, res, short, retune_d0, rho, female_share, margin)
 
 
-# ---- the wearer's relief over a population (issue 18) ---------------------------------------
+# ---- the wearer's relief over a population --------------------------------------------------
 # Samples per paper movement for the wearer's relief: Mov 1-3 are smooth ramps, and 101 samples
 # give the paper design's per-movement shoulder relief within 0.04 percentage points of 1001.
 WEARER_SAMPLES = 101

@@ -1,6 +1,6 @@
 """Motor sizing: the smallest catalogue actuator that covers each motor's torque with a margin.
 
-THE verdict is :func:`motor_verdict` (issue 19): for a design and a task with its duration and
+THE verdict is :func:`motor_verdict`: for a design and a task with its duration and
 profile, the smallest catalogue motor per joint by holding torque, peak, RMS and speed, or "none
 fits" with the shortfall; the report, the duty table, the browser and the exports all read it.
 :func:`size_motors` below is its static part alone (peak |balanced| over poses without time).
@@ -79,7 +79,7 @@ def size_motors(
     }
 
 
-# ---- the real duty (issue 10): torque, heat, speed and power against the ratings -------------
+# ---- the real duty: torque, heat, speed and power against the ratings ------------------------
 LIMITS = ("peak torque", "RMS torque", "speed")
 
 
@@ -161,7 +161,7 @@ def sample_durations(t_s: np.ndarray) -> np.ndarray:
     return 0.5 * (np.concatenate([dt, [0.0]]) + np.concatenate([[0.0], dt]))
 
 
-# ---- the one motor verdict (issue 19) ------------------------------------------------------
+# ---- the one motor verdict -----------------------------------------------------------------
 # The limits of the verdict, each need against a rating of the actuator:
 #   hold         peak |balanced| (static: the arm may rest at any pose of the task) x margin
 #                <= continuous rating (the paper's rule, Sect. 4.3);

@@ -1,4 +1,4 @@
-"""The wearer's side of the device (issue 18): anatomy and range of motion, the wearer's load
+"""The wearer's side of the device: anatomy and range of motion, the wearer's load
 and the device's relief, the moving shoulder, the cuffs. Units at this edge: deg, N*mm, N, kPa,
 mm. Modules:
 

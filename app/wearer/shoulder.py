@@ -12,9 +12,9 @@ humeral elevation, signed + for an arm in front of the frontal plane and - behin
     girdle protraction  p = 0 for 0 <= phi < 70,  -0.21 phi + 14.7 above (retraction),
                             0.3 phi below 0 (retraction)
 
-(the slides' text lost some signs; these readings are the ones continuous at 0, 30 and 70 deg,
-and the coefficients are as issue 18 and the project's notes read them). The slides' small
-change of the girdle's length with elevation (under 0.7% per 10 deg) is left out.
+(the slides' text lost some signs; these readings are the ones continuous at 0, 30 and 70 deg).
+The slides' small change of the girdle's length with elevation (under 0.7% per 10 deg) is left
+out.
 
 Geometry (assumptions, stated): the girdle is a lever from the sternoclavicular joint to the
 glenohumeral centre, pointing laterally (-y for the right arm) at rest, of length
