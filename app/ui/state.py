@@ -351,7 +351,7 @@ class Guard:
     callbacks ignore the change. viser runs the callbacks of a value set from Python at once in
     the setting thread, and a browser's events in its thread pool: a per-thread flag tells the
     two apart, so an event from a browser is never dropped as an echo while another thread is
-    setting controls (a shared flag did that under concurrent edits, issue 21)."""
+    setting controls (a flag shared by all threads would drop it under concurrent edits)."""
 
     def __init__(self) -> None:
         self._local = threading.local()

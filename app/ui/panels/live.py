@@ -1,7 +1,7 @@
 """The live readouts: above the tabs the ready signal and one summary sentence (the springs'
 share, the hardest-working motor), below them the torque and spring tables. The sliders come
 first on a laptop's screen: at 1280x800 the six joint sliders sit in view without scrolling, at
-1024x600 the slider being dragged and the sentence it changes do (issue 21)."""
+1024x600 the slider being dragged and the sentence it changes do."""
 
 from __future__ import annotations
 

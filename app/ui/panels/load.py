@@ -146,7 +146,7 @@ class LoadRings:
         )
         for j, (tau, level, text) in zip(JOINTS, loads, strict=True):
             # 1 mm steps of radius, and only what changed is assigned (viser's own check of an
-            # unchanged value costs ~10 us per property; 36 of them were 0.6 ms per event)
+            # unchanged value costs ~10 us per property, 0.6 ms per event for all 36)
             r = round(min(RING_MIN_M + RING_PER_NM_M * abs(tau), RING_MAX_M), 3)
             show = visible and not (mode == "spring" and j not in SPRING_JOINTS)
             if level == "spring":

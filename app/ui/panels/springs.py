@@ -1,7 +1,7 @@
 """Springs tab: b, c, d0 of each spring, a stiffness override and the zero-free-length switch;
-a catalogue part and its cable per spring (issue 9), and a vendor's spring catalogue upload;
-the installation rules of catalogue springs (issue 19: load fraction, margin, clearance, the
-threaded adjuster, force limit), one number box per design key. Fitting a part that the current
+a catalogue part and its cable per spring, and a vendor's spring catalogue upload; the
+installation rules of catalogue springs (app.springs.rules: load fraction, margin, clearance,
+the threaded adjuster, force limit), one number box per design key. Fitting a part that the current
 cable would over-extend sets the shortest cable that keeps it within its maximum extension.
 
 With a part, the spring's k and d0 come from the part and the cable: the d0 slider and the k box
@@ -91,7 +91,7 @@ class SpringsPanel:
             self.h_upload = up
             self.h_catalogue_msg = gui.add_html(error_html(None, "catalogue-error"))
         with gui.add_folder("Installation rules (catalogue springs)", expand_by_default=False):
-            # issue 19: each rule a design key, range from the field table
+            # each rule a design key, range from the field table
             for key in RULE_KEYS:
                 unit, words, rng = FIELDS[key]
                 h = gui.add_number(
@@ -153,8 +153,8 @@ class SpringsPanel:
 
     def _fitting_cable(self, joint: str, name: str | None) -> dict[str, float]:
         """{cable*: the shortest setting that keeps part ``name`` within its maximum extension
-        with the design's margin} when the current cable would over-extend it (issue 19: such
-        a design is refused), else {} (an unknown part is refused by the design itself)."""
+        with the design's margin} when the current cable would over-extend it (such a design is
+        refused), else {} (an unknown part is refused by the design itself)."""
         from app.model.springs import length_range_mm
 
         d = self.ctx.state.design

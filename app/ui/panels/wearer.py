@@ -1,11 +1,10 @@
-"""Wearer tab: the person inside the device (issue 18). The wearer's angles against the normal
-range of motion, the effort the wearer's muscles make alone / with the springs / with the
-motors, the shoulder misalignment, the cuffs' pressure; a "follow the shoulder" box; in the
-scene, the cuffs coloured by pressure and the misalignment drawn.
+"""Wearer tab: the person inside the device. The wearer's angles against the normal range of
+motion, the effort the wearer's muscles make alone / with the springs / with the motors, the
+shoulder misalignment, the cuffs' pressure; a "follow the shoulder" box; in the scene, the cuffs
+coloured by pressure and the misalignment drawn.
 
 Every figure is app.wearer's (``wearer_report`` at the shown pose). That costs about 1.6 ms a
-pose (benchmarks/bench_wearer.py; 5.7 ms before the Poses were shared) and the drawing about
-1 ms, together about as much as the rest
+pose (benchmarks/bench_wearer.py) and the drawing about 1 ms, together about as much as the rest
 of a slider event, so it runs in a worker thread: each change only records the pose, the worker
 computes the newest pose recorded (a fast drag's intermediate poses are skipped, and it computes
 at most every MIN_INTERVAL_S) and shows it under the app's lock if it is still the pose shown.
@@ -32,9 +31,8 @@ FOLLOW_LABEL = "Follow the shoulder (R0, R1)"
 # The worker computes at most this often: while a slider is dragged the tab and the cuffs update
 # about 20 times a second. The slider events share the interpreter with the worker: at ~1.6 ms
 # per pose (report and scene places, one kinematics shared) plus ~1 ms of drawing, the worker
-# takes about 5% of it at this rate, and the events' median stayed within the machine's noise
-# of their median without the worker (measured on 2 shared cores; when a pose cost ~5.7 ms, an
-# unthrottled worker doubled it, and 0.12 s was the interval).
+# takes about 5% of it at this rate, too little to slow the events; an unthrottled worker
+# computing every pose of a fast drag would compete with them for the interpreter.
 MIN_INTERVAL_S = 0.05
 
 

@@ -1,4 +1,4 @@
-"""Springs out of their working span (issue 9): per spring, how it stands at the shown pose and
+"""Springs out of their working span: per spring, how it stands at the shown pose and
 over its joint's whole range (the model's spring_check and out_of_span_increments_deg), the
 colours the scene draws it in, and the lines under the live spring table."""
 

@@ -67,7 +67,7 @@ def spring_part_html(design: Design, joint: str) -> str:
         if chk.ok
         else f'<div style="color:{OUT_OF_SPAN_HEX}">⚠ {html.escape(chk.words)}</div>'
     )
-    # issue 19: the installation rules broken (in red) and those that bind
+    # the installation rules (app.springs.rules) broken (in red) and those that bind
     rules = "".join(
         f'<div data-testid="rule-{joint}" style="color:{OUT_OF_SPAN_HEX}">Rule not met: '
         f"{html.escape(r)}</div>" for r in chk.broken_rules
