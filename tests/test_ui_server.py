@@ -10,18 +10,16 @@ import re
 
 import numpy as np
 import pytest
-import viser
+from helpers_ui import running_app
 
 from app import Design, evaluate
-from app.ui.server import PrototypeApp
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def app():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, Design.paper())
-    yield proto
-    proto.close()
+    """A fresh app per test (tests/helpers_ui.py): nothing a test changes reaches the next."""
+    with running_app() as proto:
+        yield proto
 
 
 def _cell(html: str, testid: str) -> str:
@@ -53,8 +51,6 @@ def test_joint_slider_updates_readouts_to_evaluate(app):
         # the table shows whole N*mm: agreement to the rounding of the display
         assert _holding_nmm(app, j) == pytest.approx(ev.holding[0, i] * 1e3, abs=0.5)
         assert _balanced_nmm(app, j) == pytest.approx(ev.balanced[0, i] * 1e3, abs=0.5)
-    app.pose.h_joints[4].value = 0.0
-    app.pose.h_joints[5].value = 0.0
 
 
 def test_spring_slider_changes_stiffness_readout(app):
@@ -64,7 +60,6 @@ def test_spring_slider_changes_stiffness_readout(app):
 
     k4 = float(_cell(app.live.h_springs.content, "k-R4").split()[0])
     assert k4 == pytest.approx(stiffness_n_per_mm(expected)[1], abs=5e-4)
-    app.springs.h_fields["d04"].value = 50.0
 
 
 def test_invalid_spring_shows_message_and_keeps_readouts(app):
@@ -81,7 +76,6 @@ def test_invalid_spring_shows_message_and_keeps_readouts(app):
     app.springs.h_fields["d01"].value = 150.0
     app.springs.h_fields["d01"].value = 20.0
     assert "d01" not in app.springs.h_errors["R1"].content
-    app.springs.h_fields["d04"].value = design_before.d04
 
 
 def test_geometry_change_reloads_the_robot(app):
@@ -89,7 +83,6 @@ def test_geometry_change_reloads_the_robot(app):
     app.body.h_fields["l4"].value = 330.0
     assert app.scene.generation == gen + 1
     assert app.state.design.l4 == 330.0
-    app.body.h_fields["l4"].value = 307.0
 
 
 def test_optimiser_apply_and_undo(app):
@@ -178,8 +171,6 @@ def test_playing_mov3_ends_at_its_end_pose_and_switching_does_not_stall(app):
     assert app.state.dtheta_deg == pytest.approx(TABLE3_DEG["mov3"], abs=1e-9)
     ev = evaluate(app.state.design, np.radians(TABLE3_DEG["mov3"]))
     assert _holding_nmm(app, "R2") == pytest.approx(ev.holding[0, 2] * 1e3, abs=0.5)
-    app.pose.h_joints[0].value = 0.0
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def test_dragging_the_hand_solves_ik_and_readouts_follow(app):
@@ -219,7 +210,6 @@ def test_dragging_the_hand_solves_ik_and_readouts_follow(app):
     # a slider move afterwards clears the message
     app.pose.h_joints[0].value = 1.0
     assert 'data-miss-mm="0"' in app.hand.h_reach.content
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def test_load_rings_show_the_motor_torque_of_evaluate(app):
@@ -270,8 +260,6 @@ def test_load_rings_show_the_motor_torque_of_evaluate(app):
     )
     app.load.h_mode.value = "Spring help"
     assert not rings["R2"].visible and rings["R1"].visible
-    app.load.h_mode.value = "Motor torque still needed"
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def test_keep_as_a_then_change_b_shows_both_and_their_difference(app):
@@ -306,8 +294,6 @@ def test_keep_as_a_then_change_b_shows_both_and_their_difference(app):
     assert "balanced_nmm,R4" in csv_text and "d04" in csv_text
     app.apply(lambda s: s.with_a(False))  # "Forget A"
     assert app.scene.ghost is None and len(app.player.h_plots[3].data) == 6
-    app.springs.h_fields["d04"].value = 50.0
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def test_trajectory_uploads_above_the_cap_or_malformed_change_nothing(app):
@@ -373,7 +359,6 @@ def test_payload_slider_changes_readouts_to_evaluate_and_draws_the_tool(app):
     np.testing.assert_allclose(tool.dimensions, (side, side, side), rtol=1e-9)
     app.device.h_fields["payload_kg"].value = 0.0
     assert not tool.visible and app.state.design == Design.paper()
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def test_device_switch_applies_realistic_keys_and_round_trips_to_the_paper(app):
@@ -404,7 +389,6 @@ def test_device_switch_applies_realistic_keys_and_round_trips_to_the_paper(app):
     assert app.device.h_device.value.startswith("Custom")
     app.device.h_device.value = "Paper: massless device"
     assert app.state.design == Design.paper()
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def _min_jerk(final_deg, T, t):
@@ -483,9 +467,6 @@ def test_duration_and_profile_change_the_inertial_column(app):
     # playing again from a still pose: the inertial column goes when the pose is set by hand
     app.pose.h_joints[0].value = 1.0
     assert "inertial-R4" not in app.live.h_torques.content
-    p.h_duration.value = 5.0
-    p.h_profile.value = "Linear (the paper's ramps)"
-    app.apply(lambda s: s.reset_pose(), sync="all")
 
 
 def test_the_browser_names_the_motors_of_the_one_verdict(app):
@@ -495,35 +476,32 @@ def test_the_browser_names_the_motors_of_the_one_verdict(app):
     from app.ui.panels.load import LEVEL_COLOURS, _hex_rgb
 
     app.apply(lambda s: s.with_design_values("body", l4=350.0, m2=1.5), sync="all")
-    try:
-        design = app.state.design
-        p = app.player
-        verdict = motor_verdict(design, p.duration_s, p.profile)
-        assert not verdict.joints["R2"].fits and verdict.joints["R4"].fits
-        duty = p.h_duty.content
-        for j, v in verdict.joints.items():
-            tag = re.search(
-                rf'data-testid="duty-{j}"[^>]*data-motor="([^"]+)" data-fits="(\w+)"', duty
-            )
-            assert tag and tag.groups() == (v.chosen.model, str(v.fits).lower())
-        assert 'data-testid="duty-unfit-R2"' in duty and "no catalogue motor fits" in duty
-        # in the browser's typography, and the R2 line says why it is red, whatever its use
-        # over this movement
-        assert "N·m ×1.25 =" in duty and "N*m" not in duty
-        r2 = re.search(r'data-testid="duty-R2".*?</div>', duty).group(0)
-        assert f"but none fits {verdict.task} (⚠ below)" in r2 and "fine" not in r2
-        assert 'data-testid="duty-unfit-R4"' not in duty
-        sizing = app.tools.h_sizing.content
-        assert _size(sizing, "R2") == "none fits"
-        assert _size(sizing, "R4") == verdict.joints["R4"].actuator.model
-        # the ring at R2 is red (no motor fits), whatever its use of the strongest motor
-        ring = app.load.rings["R2"]
-        assert tuple(ring.color) == _hex_rgb(LEVEL_COLOURS["over"])
-    finally:
-        app.apply(
-            lambda s: s.with_design_values("body", l4=Design.paper().l4, m2=Design.paper().m2),
-            sync="all",
-        )
+    design = app.state.design
+    p = app.player
+    verdict = motor_verdict(design, p.duration_s, p.profile)
+    assert not verdict.joints["R2"].fits and verdict.joints["R4"].fits
+    duty = p.h_duty.content
+    for j, v in verdict.joints.items():
+        tag = re.search(rf'data-testid="duty-{j}"[^>]*data-motor="([^"]+)" data-fits="(\w+)"', duty)
+        assert tag and tag.groups() == (v.chosen.model, str(v.fits).lower())
+    assert 'data-testid="duty-unfit-R2"' in duty and "no catalogue motor fits" in duty
+    # in the browser's typography, and the R2 line says why it is red, whatever its use
+    # over this movement
+    assert "N·m ×1.25 =" in duty and "N*m" not in duty
+    r2 = re.search(r'data-testid="duty-R2".*?</div>', duty).group(0)
+    assert f"but none fits {verdict.task} (⚠ below)" in r2 and "fine" not in r2
+    assert 'data-testid="duty-unfit-R4"' not in duty
+    sizing = app.tools.h_sizing.content
+    assert _size(sizing, "R2") == "none fits"
+    assert _size(sizing, "R4") == verdict.joints["R4"].actuator.model
+    # the ring at R2 is red (no motor fits), whatever its use of the strongest motor
+    ring = app.load.rings["R2"]
+    assert tuple(ring.color) == _hex_rgb(LEVEL_COLOURS["over"])
+    # back to the paper's body: the readouts name the fitted motor again
+    app.apply(
+        lambda s: s.with_design_values("body", l4=Design.paper().l4, m2=Design.paper().m2),
+        sync="all",
+    )
     assert app.state.design == Design.paper()
     assert _size(app.tools.h_sizing.content, "R2") == "FLA-14A-100FB"
 
@@ -555,18 +533,14 @@ def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(
     app._client_connected(page)
     with app.lock:
         app.demo.show(True)
-    try:
-        look_at, position = app._view
-        # the demo view is the default one moved DEMO_CAMERA_SHIFT_M sideways, same height
-        assert np.linalg.norm(look_at - undemo_view[0]) == pytest.approx(DEMO_CAMERA_SHIFT_M)
-        assert look_at[2] == pytest.approx(undemo_view[0][2])
-        (reported,) = page.camera.callbacks
-        reported(page.camera)  # its first report: still the old view
-        np.testing.assert_allclose(page.camera.look_at, look_at)
-        np.testing.assert_allclose(page.camera.position, position)
-        page.camera.look_at = np.array([9.0, 9.0, 9.0])  # the user turns the view
-        reported(page.camera)
-        np.testing.assert_allclose(page.camera.look_at, [9.0, 9.0, 9.0])
-    finally:
-        with app.lock:
-            app.demo.show(False)
+    look_at, position = app._view
+    # the demo view is the default one moved DEMO_CAMERA_SHIFT_M sideways, same height
+    assert np.linalg.norm(look_at - undemo_view[0]) == pytest.approx(DEMO_CAMERA_SHIFT_M)
+    assert look_at[2] == pytest.approx(undemo_view[0][2])
+    (reported,) = page.camera.callbacks
+    reported(page.camera)  # its first report: still the old view
+    np.testing.assert_allclose(page.camera.look_at, look_at)
+    np.testing.assert_allclose(page.camera.position, position)
+    page.camera.look_at = np.array([9.0, 9.0, 9.0])  # the user turns the view
+    reported(page.camera)
+    np.testing.assert_allclose(page.camera.look_at, [9.0, 9.0, 9.0])
