@@ -13,9 +13,10 @@ from app.export.urdf import ACTUATED_JOINTS, write_urdf_folder
 from app.ui.rig import UrdfRig
 
 
-@pytest.fixture(scope="module")
-def rig(tmp_path_factory):
-    path = write_urdf_folder(Design.paper(), tmp_path_factory.mktemp("rig") / "u")
+@pytest.fixture
+def rig(tmp_path):
+    """A fresh rig per test, and yourdfpy's model of the same URDF as the reference."""
+    path = write_urdf_folder(Design.paper(), tmp_path / "u")
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         yield UrdfRig(server.scene, path), yourdfpy.URDF.load(str(path))

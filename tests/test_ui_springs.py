@@ -11,31 +11,23 @@ import re
 
 import numpy as np
 import pytest
-import viser
+from helpers_ui import running_app
 
 from app import Design, evaluate
 from app.springs.catalogue import default_catalogue
 from app.springs.parts import STATUS_WORDS
 from app.ui.colours import tension_colors
 from app.ui.readouts.spans import OUT_OF_SPAN_RGB
-from app.ui.server import PrototypeApp
 
 PAPER = Design.paper()
 PART = "ES-1.80-14.4-12"  # L0 45 mm, L_max 66.8 mm, F0 21.8 N, k 4.455 N/mm, F_max 119 N
 
 
-@pytest.fixture(scope="module")
-def app():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, PAPER)
-    yield proto
-    proto.close()
-
-
 @pytest.fixture
-def fresh(app):
-    yield app
-    app.apply(lambda s: s.with_design(PAPER), sync="all")
+def fresh():
+    """A fresh app showing the paper's design, per test (tests/helpers_ui.py)."""
+    with running_app(PAPER) as proto:
+        yield proto
 
 
 def _span(app, joint: str) -> tuple[str, str] | None:

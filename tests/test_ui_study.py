@@ -13,14 +13,13 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-import viser
+from helpers_ui import running_app
 
 from app import Design, evaluate
 from app.io.report import evaluate_movements
 from app.studies import population, study
 from app.studies.tasks import task_segments
 from app.ui.panels.study import FIGURE_LABELS, KEY_LABELS, ratings_nm
-from app.ui.server import PrototypeApp
 
 SVG = "{http://www.w3.org/2000/svg}"
 # b4 x d04 over a small grid: 5 x 4 cells; d04 = 150 mm exceeds sqrt(b4^2 + c4^2) for the
@@ -28,12 +27,11 @@ SVG = "{http://www.w3.org/2000/svg}"
 GRID = (("b4", 50.0, 250.0, 5), ("d04", 0.0, 150.0, 4))
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def app():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, Design.paper())
-    yield proto
-    proto.close()
+    """A fresh app per test (tests/helpers_ui.py): nothing a test changes reaches the next."""
+    with running_app() as proto:
+        yield proto
 
 
 def _label(key: str) -> str:
@@ -137,26 +135,23 @@ def test_best_cell_is_the_smallest_figure(app):
 def test_a_design_with_a_payload_is_studied_as_evaluate_sees_it(app):
     # issue 19: the batch kernel carries device masses and a payload; the tab no longer refuses
     app.apply(lambda s: s.with_design_values("load", payload_kg=1.0))
-    try:
-        design = app.state.design
-        _run(app)
-        p = app.study
-        r = p.result
-        assert r.base == design and "exo-err" not in p.h_run_msg.content
-        assert "two-mass" not in p.h_run_msg.content
-        tasks = r.tasks
-        i = int(np.flatnonzero(r.valid)[0])
-        cell = design.replace(**{k: float(r.values[k][i]) for k in r.varied_keys()})
-        ev = evaluate(cell, tasks.dtheta_rad[tasks.bounds[0] : tasks.bounds[1]])
-        np.testing.assert_allclose(
-            r.balanced_max[i, 0], np.abs(ev.balanced).max(axis=0), rtol=1e-9, atol=0
-        )
-        p.start_population()
-        p.wait()
-        assert "two-mass" not in p.h_pop_msg.content
-    finally:
-        app.apply(lambda s: s.with_design_values("load", payload_kg=0.0))
-    assert app.state.design == Design.paper()
+    design = app.state.design
+    assert design == Design.paper().replace(payload_kg=1.0)
+    _run(app)
+    p = app.study
+    r = p.result
+    assert r.base == design and "exo-err" not in p.h_run_msg.content
+    assert "two-mass" not in p.h_run_msg.content
+    tasks = r.tasks
+    i = int(np.flatnonzero(r.valid)[0])
+    cell = design.replace(**{k: float(r.values[k][i]) for k in r.varied_keys()})
+    ev = evaluate(cell, tasks.dtheta_rad[tasks.bounds[0] : tasks.bounds[1]])
+    np.testing.assert_allclose(
+        r.balanced_max[i, 0], np.abs(ev.balanced).max(axis=0), rtol=1e-9, atol=0
+    )
+    p.start_population()
+    p.wait()
+    assert "two-mass" not in p.h_pop_msg.content
 
 
 def test_population_histogram_and_share_in_words(app):
@@ -190,11 +185,8 @@ def test_screenshot_runs_a_study_part_or_says_why_not(app):
     with pytest.raises(ScreenshotError, match="expected one of map, pareto, population"):
         run_study_part(app, "heatmap")
     app.apply(lambda s: s.with_design_values("load", payload_kg=1.0))
-    try:  # a payload is studied too (issue 19)
-        run_study_part(app, "population")
-        assert app.study.pop is not None
-    finally:
-        app.apply(lambda s: s.with_design_values("load", payload_kg=0.0))
+    run_study_part(app, "population")  # a payload is studied too (issue 19)
+    assert app.study.pop is not None
 
 
 def test_pareto_front_of_a_random_sample_is_not_dominated(app):
@@ -230,7 +222,6 @@ def test_a_bad_request_is_explained_next_to_the_button(app):
     p.start()
     assert not p.busy() and "each key varied once" in p.h_run_msg.content
     assert p.h_map.content == content and app.state.revision == rev
-    p.h_key[1].value = _label("d04")
 
 
 def test_the_map_says_when_the_design_moved_off_it(app):
@@ -238,22 +229,18 @@ def test_the_map_says_when_the_design_moved_off_it(app):
     p = app.study
     assert "changed since this map" not in p.h_map.content
     app.springs.h_fields["d01"].value = 25.0  # not a key of the map
-    try:
-        assert "changed since this map was made (d01)" in p.h_map.content
-    finally:
-        app.springs.h_fields["d01"].value = 20.0
+    assert "changed since this map was made (d01)" in p.h_map.content
+    app.springs.h_fields["d01"].value = 20.0  # back to the map's design: the note goes
     assert "changed since this map" not in p.h_map.content
 
 
 def test_choosing_a_key_sets_a_range_in_its_unit(app):
     p = app.study
     p.h_key[0].value = _label("m1")  # the paper's 2.1 kg upper arm
-    try:
-        assert p.h_lo[0].label.endswith(", kg") and p.h_hi[0].label.endswith(", kg")
-        assert (p.h_lo[0].value, p.h_hi[0].value) == (1.0, 3.5)
-        assert 1.0 < app.state.design.m1 < 3.5
-    finally:
-        p.h_key[0].value = _label("b4")
+    assert p.h_lo[0].label.endswith(", kg") and p.h_hi[0].label.endswith(", kg")
+    assert (p.h_lo[0].value, p.h_hi[0].value) == (1.0, 3.5)
+    assert 1.0 < app.state.design.m1 < 3.5
+    p.h_key[0].value = _label("b4")  # and back: a length in mm
     assert p.h_lo[0].label.endswith(", mm")
 
 
@@ -261,11 +248,8 @@ def test_population_with_free_lengths_retuned_per_person(app):
     p = app.study
     p.h_people.value = "500"
     p.h_retune.value = True
-    try:
-        p.start_population()
-        p.wait()
-    finally:
-        p.h_retune.value = False
+    p.start_population()
+    p.wait()
     tasks = study.Tasks.from_segments(task_segments(Design.paper(), ["movements"]))
     ref = population.run(
         Design.paper(), population.sample_bodies(500, seed=0), tasks, ratings_nm(_catalogue()),

@@ -11,12 +11,11 @@ import re
 
 import numpy as np
 import pytest
-import viser
+from helpers_ui import running_app
 
 from app import Design, evaluate
 from app.design.kinematics import forward, theta_rad
 from app.ui.readouts.wearer import PRESSURE_RGB
-from app.ui.server import PrototypeApp
 from app.wearer import anatomy, moments, shoulder, wearer_report
 from app.wearer.anatomy import joint_rom_intervals, within_rom
 
@@ -28,25 +27,15 @@ POSES = (  # increments, deg: initial; raised and bent; arm swung in and lowered
 )
 
 
-@pytest.fixture(scope="module")
-def app():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, PAPER)
-    yield proto
-    proto.close()
-
-
 @pytest.fixture
-def fresh(app):
-    """The module's app back at the initial pose, follow off, the demo off."""
-    app.wearer.h_follow.value = False
-    app.demo.h_switch.value = False
-    app.apply(lambda s: s.reset_pose(), sync="all")
-    app.wearer.wait()
-    yield app
-    app.wearer.h_follow.value = False
-    app.demo.h_switch.value = False
-    app.apply(lambda s: s.reset_pose(), sync="all")
+def fresh():
+    """A fresh app per test (tests/helpers_ui.py): the initial pose, follow off, the demo off,
+    its wearer readout computed."""
+    with running_app(PAPER) as proto:
+        proto.wearer.wait()
+        assert proto.state.dtheta_deg == (0.0,) * 6
+        assert proto.wearer.h_follow.value is False and proto.demo.h_switch.value is False
+        yield proto
 
 
 def _cell(html: str, testid: str) -> str:
