@@ -36,8 +36,8 @@ def test_json_lists_every_engine_with_its_differences(capsys):
     engines = {e["engine"]: e for e in rep["engines"]}
     assert set(engines) == {"pinocchio", "mujoco", "opensim"}
     for name, e in engines.items():
-        installed = importlib.util.find_spec(name)
-        if installed is None:
+        # Pinocchio is a dependency (pyproject's `pin`): always compared; the others are extras
+        if name != "pinocchio" and importlib.util.find_spec(name) is None:
             assert e["status"] == "skipped" and "within_tolerance" not in e
             continue
         assert e["status"] == "ok", e
@@ -198,7 +198,8 @@ def _edited_copy(exports, tmp_path: Path, fmt: str, edit: str) -> Path:
 
 def _check(fmt: str, path: Path, dynamics: bool = False) -> dict:
     engine = ENGINE_OF[fmt]
-    pytest.importorskip(engine)
+    if engine != "pinocchio":  # a dependency; MuJoCo and OpenSim are the `engines` extra
+        pytest.importorskip(engine)
     design = Design.paper()
     rep = cc.crosscheck(
         design, cc.poses(design, **FEW), (engine,), dynamics=dynamics, n_dynamics=6, **{fmt: path}

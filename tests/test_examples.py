@@ -14,12 +14,12 @@ import pytest
 from app import Design
 from app.export import write_mjcf_folder
 
-pytest.importorskip("mujoco")
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "mujoco_gravity_comp.py"
 
 
 @pytest.fixture(scope="module")
 def example():
+    pytest.importorskip("mujoco")  # the `engines` extra; the OpenSim example runs without it
     spec = importlib.util.spec_from_file_location("mujoco_gravity_comp", EXAMPLE)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)

@@ -25,10 +25,8 @@ import pytest
 from app import Design, evaluate
 from app.core.errors import InputError
 from app.design.bodies import bodies
+from app.export import dynamics  # Pinocchio's route (a dependency, not an extra): the reference
 from app.model import kernel, rnea
-
-pin = pytest.importorskip("pinocchio")
-from app.export import dynamics  # noqa: E402  (Pinocchio's route, the reference)
 
 REPO = Path(__file__).resolve().parent.parent
 RTOL, ATOL_NM = 1e-9, 1e-12

@@ -201,7 +201,6 @@ def test_spring_masses_by_hand_and_in_the_holding_torques_by_virtual_work():
 
 
 def test_spring_masses_in_the_urdf_give_pinocchio_the_same_gravity():
-    pytest.importorskip("pinocchio")
     from app.export.dynamics import inverse_dynamics
 
     design = PARTS.replace(motor_masses=True, link4_kg=0.3)  # shares links with motors/bars

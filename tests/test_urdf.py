@@ -234,7 +234,7 @@ def test_copied_folder_loads_elsewhere_with_meshes(folders, tmp_path, monkeypatc
 
 
 def test_viser_shows_it_without_errors(folders):
-    viser = pytest.importorskip("viser")
+    import viser
     from viser.extras import ViserUrdf
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
