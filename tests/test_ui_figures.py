@@ -257,15 +257,66 @@ def _pareto_check(res: study.StudyResult, width: int, height: int) -> ET.Element
     return root
 
 
-def test_pareto_front_is_whole_inside_the_frame():
-    """The README's sample (5000 designs of b4, c4, d04): its front lies at the smallest R4
-    torque and the smallest spring force, i.e. at the frame's left and bottom."""
+def _drawn_points(root: ET.Element) -> tuple[np.ndarray, np.ndarray]:
+    """(front, rest): the (n, 2) pixel centres (cx, cy) of the circles marked data-front and of
+    the others (those beyond the axes included, on the edge where they are drawn)."""
+    front, rest = [], []
+    for c in root.iter(SVG + "circle"):
+        (front if c.get("data-front") else rest).append((float(c.get("cx")), float(c.get("cy"))))
+    return np.array(front).reshape(-1, 2), np.array(rest).reshape(-1, 2)
+
+
+def _dominated_front_points(front: np.ndarray, rest: np.ndarray) -> list[int]:
+    """The front points some drawn point (front or not) beats: left of or level with it and
+    below or level with it (SVG y grows downward: larger cy is smaller data), one strictly.
+    This checks the picture as drawn, to its 0.1 px: the rounding is monotone, so a strict
+    pixel order is a strict data order, but a difference under 0.05 px is not seen."""
+    every = np.vstack([front, rest])
+    out = []
+    for k, (x, y) in enumerate(front):
+        beats = (every[:, 0] <= x) & (every[:, 1] >= y) & ((every[:, 0] < x) | (every[:, 1] > y))
+        if beats.any():
+            out.append(k)
+    return out
+
+
+def _unbeaten_rest(front: np.ndarray, rest: np.ndarray) -> list[int]:
+    """The other points no front point is left of (or level with) and below (or level with):
+    in data terms each of them is beaten by a front point, and rounding keeps x' <= x."""
+    return [
+        k for k, (x, y) in enumerate(rest) if not np.any((front[:, 0] <= x) & (front[:, 1] >= y))
+    ]
+
+
+def test_pareto_front_lies_left_and_below_the_rest_whole_inside_the_frame():
+    """The README's sample (b4, c4, d04; 1500 designs here, 5000 there): its front lies at the
+    smallest R4 torque and the smallest spring force, i.e. at the frame's left and bottom: as
+    drawn, no point lies left of and below a front point, and every other point lies right of
+    (or level with) and above (or level with) one; every point whole inside the frame."""
     d = Design.paper()
     tasks = study.Tasks.from_segments(task_segments(d, ["movements"]))
     bounds = {"b4": (60.0, 240.0), "c4": (10.0, 60.0), "d04": (0.0, 80.0)}
     values = study.sample_values(d, bounds, 1500, seed=2)
     res = study.run(d, values, tasks, ratings_nm(_catalogue()), varied=tuple(bounds))
-    _pareto_check(res, 640, 440)
+    root = _pareto_check(res, 640, 440)
+    front, rest = _drawn_points(root)
+    assert _dominated_front_points(front, rest) == []
+    assert _unbeaten_rest(front, rest) == []
+    assert len(front) >= 3 and len(rest) >= 1000  # not vacuous: 1,497 designs drawn
+    # the checks see a wrong front: the mark moved from a middle front point to a point of the
+    # bulk (the median of the others left to right) is caught by both
+    circles = list(root.iter(SVG + "circle"))
+    marked = sorted((c for c in circles if c.get("data-front")), key=lambda c: float(c.get("cx")))
+    bulk = sorted((c for c in circles if not c.get("data-front") and not c.get("data-beyond")),
+                  key=lambda c: float(c.get("cx")))  # fmt: skip
+    was, now = marked[len(marked) // 2], bulk[len(bulk) // 2]
+    del was.attrib["data-front"]
+    now.set("data-front", "1")
+    wrong_front, wrong_rest = _drawn_points(root)
+    at = (float(now.get("cx")), float(now.get("cy")))
+    assert [tuple(wrong_front[k]) for k in _dominated_front_points(wrong_front, wrong_rest)] == [at]
+    unbeaten = [tuple(wrong_rest[k]) for k in _unbeaten_rest(wrong_front, wrong_rest)]
+    assert (float(was.get("cx")), float(was.get("cy"))) in unbeaten
 
 
 def test_pareto_axes_cover_the_front_and_the_bulk_and_count_the_rest():
