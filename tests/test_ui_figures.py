@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import viser
+from helpers_ui import running_app
 
 from app import Design
 from app.studies import population, study
@@ -27,7 +27,6 @@ from app.ui.figures.pareto import pareto_front, pareto_svg
 from app.ui.panels.study import ratings_nm
 from app.ui.readouts.common import AXIS_INSET_PX, y_axis_size
 from app.ui.readouts.study import map_html, pareto_html, population_words
-from app.ui.server import PrototypeApp
 
 SVG = "{http://www.w3.org/2000/svg}"
 FONTS = Path("/usr/share/fonts/truetype/dejavu")
@@ -45,15 +44,14 @@ def text_px(text: str, size: float, bold: bool = False) -> float:
     return ImageFont.truetype(str(path), size=size).getlength(text)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def app():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, Design.paper())
-    proto.tools.start()
-    proto.tools.wait(300)
-    assert proto.tools.result is not None
-    yield proto
-    proto.close()
+    """A fresh app per test (tests/helpers_ui.py) with the spring optimiser's result shown."""
+    with running_app() as proto:
+        proto.tools.start()
+        proto.tools.wait(300)
+        assert proto.tools.result is not None
+        yield proto
 
 
 @pytest.fixture(scope="module")
@@ -97,9 +95,7 @@ def test_axis_size_holds_negative_and_five_digit_labels(lo, hi):
 
 def test_movement_charts_hold_five_digit_labels():
     """A heavy tool moved fast: the Movements tab's charts reach past -10,000 N·mm."""
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, Design.paper())
-    try:
+    with running_app() as proto:
         proto.apply(lambda s: s.with_design_values("load", payload_kg=3.0))
         proto.player.h_duration.value = 1.0
         widest = 0.0
@@ -110,8 +106,6 @@ def test_movement_charts_hold_five_digit_labels():
             for label in _uplot_labels(lo, hi):
                 assert text_px(label, 12) + AXIS_INSET_PX <= size, (h.title, label, size)
         assert widest >= 10_000
-    finally:
-        proto.close()
 
 
 # ---- the optimiser's table ------------------------------------------------------------------
@@ -150,15 +144,11 @@ def test_screenshot_optimise_runs_and_applies_the_optimiser():
 
     args = build_parser().parse_args(["screenshot", "--out", "x.png", "--optimise"])
     assert args.optimise and _tab(args) == "Design tools"
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    proto = PrototypeApp(server, Design.paper())
-    try:
+    with running_app() as proto:
         apply_shot(proto, Shot(tab="Design tools", optimise=True))
         res = proto.tools.result
         assert res is not None and proto.state.design.k4 == pytest.approx(res.design.k4)
         assert proto.state.design.b1 == pytest.approx(res.design.b1) != Design.paper().b1
-    finally:
-        proto.close()
 
 
 # ---- the population histogram ---------------------------------------------------------------
