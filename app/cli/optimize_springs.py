@@ -7,9 +7,14 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.cli.common import CliError, add_design, design_from_args
 from app.design.design import Design
+
+if TYPE_CHECKING:  # imported by the command when it runs
+    from app.studies.optimize import OptimisationResult
+    from app.studies.optimize_parts import PartsResult
 
 NAME = "optimize-springs"
 HELP = "choose catalogue springs (part, adjuster, b, c) for the tasks; --ideal: b, c, d0, k"
@@ -84,7 +89,9 @@ def run(args: argparse.Namespace) -> None:
         def progress_ideal(fraction: float) -> None:
             print(f"  optimising idealised springs ... {fraction:.0%}", file=sys.stderr, flush=True)
 
-        result = optimise_springs(design, tasks, objective=args.objective, progress=progress_ideal)
+        result: OptimisationResult | PartsResult = optimise_springs(
+            design, tasks, objective=args.objective, progress=progress_ideal
+        )
     else:
         bounds = PartBounds(max_force_n=args.max_force, max_length_mm=args.max_length)
 

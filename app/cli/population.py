@@ -8,9 +8,13 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.cli.batch import add_cluster, chunk_runner, chunk_size, motor_ratings_nm, print_timing
 from app.cli.common import CliError, add_design, add_tasks, design_from_args
+
+if TYPE_CHECKING:  # the CLI starts without numpy
+    import numpy as np
 
 NAME = "population"
 HELP = "one design worn by a sampled population of bodies"
@@ -90,7 +94,7 @@ def run(args: argparse.Namespace) -> None:
     print(json.dumps(pop.to_json()) if args.json else population_summary(pop))
 
 
-def _wearer_segments(design, specs: list[str]) -> list[tuple[str, object]]:
+def _wearer_segments(design, specs: list[str]) -> list[tuple[str, np.ndarray]]:
     """Named task segments for the wearer's relief: Mov 1-3 at WEARER_SAMPLES samples each,
     a workspace sample as the study's, a trajectory read and checked against the range of
     motion (a wearer follows it)."""

@@ -71,7 +71,8 @@ def run(args: argparse.Namespace) -> None:
 
     design = design_from_args(args)
     velocity = acceleration = None  # deg/s, deg/s^2: known along a trajectory only
-    motion = (None, None)  # the same in rad/s, rad/s^2
+    # the same in rad/s, rad/s^2
+    motion: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
     if args.trajectory is not None:
         trajectory = load_trajectory(args.trajectory, design, args.time_unit)
         mov = with_derivatives(trajectory, args.lowpass)

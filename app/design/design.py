@@ -378,6 +378,7 @@ def _validate(d: Design) -> None:
                 expected = "a finite stiffness, " + STIFFNESS_RANGE.text("N/mm") + ", or null"
                 raise DesignError("k" + n, k, expected + " to synthesise")
     theta0_range = FIELDS["theta0_deg"][2]
+    assert theta0_range is not None  # the table gives theta0_deg a range
     for key in ANGLE_LISTS:
         values = getattr(d, key)
         if not isinstance(values, tuple) or len(values) != 6:

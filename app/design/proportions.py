@@ -81,7 +81,8 @@ class Proportions:
         """(half depth, half width, centre x) of the torso at height z, linear between sections
         (clamped to the end sections outside the torso)."""
         t = np.asarray(_TORSO_18) * self.scale
-        return tuple(float(np.interp(z, t[:, 0], t[:, k])) for k in (1, 2, 3))
+        depth, width, x = (float(np.interp(z, t[:, 0], t[:, k])) for k in (1, 2, 3))
+        return depth, width, x
 
     def back_x(self, y: float, z: float) -> float:
         """x of the torso's back surface at (y, z)."""

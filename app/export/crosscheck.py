@@ -233,7 +233,9 @@ def _mujoco(design, dq, ev, path: Path, want, dyn) -> EngineResult:
             np.linalg.norm(d.site(f"{j}_loop_aux").xpos - d.site(f"{j}_loop_coupler").xpos)
             for j in LOOPS
         ]
-        resid = max(resid, float(np.abs(d.efc_pos[: d.nefc][eq]).max(initial=0.0)), *gaps)
+        resid = max(
+            resid, float(np.abs(d.efc_pos[: d.nefc][eq]).max(initial=0.0)), *map(float, gaps)
+        )
     res = EngineResult(
         "mujoco",
         "ok",
@@ -374,7 +376,8 @@ def crosscheck(
                 if dynamics and dyn is None:
                     qd, vd, ad = random_states(design, n_dynamics, seed)
                     dyn = (qd, vd, ad, evaluate(design, qd, vd, ad))
-                path = Path(given[name]) if given[name] is not None else None
+                path_given = given[name]
+                path = Path(path_given) if path_given is not None else None
                 if path is not None and not path.is_file():
                     raise FileNotFoundError(f"{path} is not a file")
                 path = path or fresh[name]()

@@ -59,12 +59,20 @@ def design_urdf_xml(design: Design) -> str:
     root = ET.fromstring(urdf_xml(design))
     for link in root.iter("link"):
         el = link.find("inertial")
-        if el is None or float(el.find("mass").get("value")) != FLOOR_KG:
+        if el is None or _value(el, "mass", "value") != FLOOR_KG:
             continue
-        moments = [float(el.find("inertia").get(k)) for k in ("ixx", "iyy", "izz")]
+        moments = [_value(el, "inertia", k) for k in ("ixx", "iyy", "izz")]
         if moments == [FLOOR_KGM2] * 3:
             link.remove(el)
     return ET.tostring(root, encoding="unicode")
+
+
+def _value(el: ET.Element, tag: str, key: str) -> float:
+    """The number in ``<tag key=...>`` under ``el`` (the URDF writer writes both)."""
+    child = el.find(tag)
+    text = None if child is None else child.get(key)
+    assert text is not None, f"<{el.tag}> has no <{tag} {key}=...>"
+    return float(text)
 
 
 @lru_cache(maxsize=16)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app.core.errors import ExportError
 from app.design import actuators
 from app.design.design import JOINTS, Design
 from app.export import mjcf as mj
@@ -26,7 +27,7 @@ from app.export import osim as osim_export
 from app.export.motors import joint_motor_limits
 from app.export.urdf.writer import FLOOR_KG, FLOOR_KGM2
 from app.model import springs
-from app.model.tree import build_tree
+from app.model.tree import Inertial, build_tree
 
 REL_TOL = 1e-9
 ABS_TOL_M = 1e-9
@@ -39,7 +40,7 @@ class Expected:
     """The design's side (SI units): inertials by link, ranges and motor limits by joint,
     springs (k N/m, d0 m), site positions (body, (3,) m)."""
 
-    inertials: dict[str, tuple[float, tuple, tuple]]
+    inertials: dict[str, Inertial]
     ranges: dict[str, tuple[float, float]]
     motors: dict[str, tuple[float, float]]  # R2..R5: (peak torque N*m, speed rad/s)
     springs: dict[str, tuple[float, float]]
@@ -49,7 +50,11 @@ class Expected:
 def expected(design: Design) -> Expected:
     limits = joint_motor_limits(design)
     links, _ = build_tree(design, None, limits)
-    inertials = {lk.name: lk.inertial for lk in links if mj.carried_inertial(lk.inertial)}
+    inertials = {
+        lk.name: inertial
+        for lk in links
+        if (inertial := mj.carried_inertial(lk.inertial)) is not None
+    }
     ranges = {
         j: (math.radians(design.dtheta_min_deg[i]), math.radians(design.dtheta_max_deg[i]))
         for i, j in enumerate(JOINTS)
@@ -61,6 +66,22 @@ def expected(design: Design) -> Expected:
 
 def _close(a: float, b: float, rel: float = REL_TOL) -> bool:
     return abs(a - b) <= rel * max(abs(a), abs(b), 1e-300)
+
+
+def _child(el: ET.Element, tag: str) -> ET.Element:
+    """``el``'s first ``tag`` child; a file without it is refused, naming both."""
+    found = el.find(tag)
+    if found is None:
+        raise ExportError(f"<{el.tag} name={el.get('name')!r}> has no <{tag}>")
+    return found
+
+
+def _number(el: ET.Element, key: str) -> float:
+    """The number in ``el``'s attribute ``key``; a file without it is refused, naming both."""
+    text = el.get(key)
+    if text is None:
+        raise ExportError(f"<{el.tag} name={el.get('name')!r}> has no {key}=")
+    return float(text)
 
 
 def _floats(text: str | None) -> list[float]:
@@ -262,13 +283,14 @@ def check_urdf(path: Path, want: Expected) -> list[str]:
         el = link.find("inertial")
         if el is None:
             continue
-        a = el.find("inertia").attrib
+        inertia = _child(el, "inertia")
         ixx, iyy, izz, ixy, ixz, iyz = (
-            float(a[k]) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            _number(inertia, k) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
         )
         tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        com = _floats(el.find("origin").get("xyz")) if el.find("origin") is not None else [0.0] * 3
-        found[link.get("name")] = (float(el.find("mass").get("value")), com, tensor)
+        origin = el.find("origin")
+        com = _floats(origin.get("xyz")) if origin is not None else [0.0] * 3
+        found[link.get("name")] = (_number(_child(el, "mass"), "value"), com, tensor)
 
     def aid(link, mass, tensor):
         return _close(mass, FLOOR_KG) and np.allclose(np.diag(tensor), FLOOR_KGM2, rtol=REL_TOL)
@@ -277,12 +299,12 @@ def check_urdf(path: Path, want: Expected) -> list[str]:
     joints = {j.get("name"): j for j in root.iter("joint")}
     for j, (lo, hi) in want.ranges.items():
         lim = joints[j].find("limit") if j in joints else None
-        got = [float(lim.get("lower")), float(lim.get("upper"))] if lim is not None else []
+        got = [_number(lim, "lower"), _number(lim, "upper")] if lim is not None else []
         if not _vec_close(got, [lo, hi], ABS_TOL_RAD):
             out.append(f"URDF: range of {j} is {got} rad; the design's is {[lo, hi]} rad")
         peak, speed = want.motors.get(j, (0.0, 0.0))
         if lim is not None:
-            effort, velocity = float(lim.get("effort")), float(lim.get("velocity"))
+            effort, velocity = _number(lim, "effort"), _number(lim, "velocity")
             if not (_close(effort, peak) and _close(velocity, speed)):
                 out.append(
                     f"URDF: {j} effort {effort:g} N*m, velocity {velocity:g} rad/s; the motor's"

@@ -67,6 +67,7 @@ from app.model import springs
 from app.model.tree import (
     MATERIALS,
     ROOT_LINK,
+    Inertial,
     build_tree,
     mannequin_height_m,
     parallelogram_offsets,
@@ -145,9 +146,9 @@ def spring_sites(design: Design) -> dict[str, tuple[str, tuple[float, float, flo
         "R5_attach": ("exo_link5", (0.0, 0.0, design.b5 * MM)),
         # loop ties: the auxiliary link's far end, and the matching pivot on the coupler
         "R1_loop_aux": ("exo_link1_aux", (0.0, -design.l1 * MM, 0.0)),
-        "R1_loop_coupler": ("exo_frame1", tuple(float(v) for v in d1)),
+        "R1_loop_coupler": ("exo_frame1", (float(d1[0]), float(d1[1]), float(d1[2]))),
         "R4_loop_aux": ("exo_link4_aux", (0.0, 0.0, design.l4 * MM)),
-        "R4_loop_coupler": ("exo_frame4", tuple(float(v) for v in d4)),
+        "R4_loop_coupler": ("exo_frame4", (float(d4[0]), float(d4[1]), float(d4[2]))),
         "Q": ("exo_frame5", (0.0, 0.0, 0.0)),
     }
 
@@ -173,7 +174,7 @@ def motor_limits_nm(joints) -> dict[str, float]:
     return out
 
 
-def carried_inertial(inertial) -> tuple | None:
+def carried_inertial(inertial: Inertial | None) -> Inertial | None:
     """The tree's inertial, or None where it carries no mass (the paper's links)."""
     return inertial if inertial is not None and inertial[0] > 0 else None
 
@@ -328,8 +329,9 @@ def mjcf_xml(
         if any(j.rpy):
             body.set("quat", _fmt(_quat_from_rpy(j.rpy)))
         bodies[j.child] = body
-        if carried_inertial(child.inertial) is not None:
-            mass, com, diag = child.inertial
+        inertial = carried_inertial(child.inertial)
+        if inertial is not None:
+            mass, com, diag = inertial
             ET.SubElement(
                 body, "inertial", pos=_fmt(com), mass=_fmt([mass]), diaginertia=_fmt(diag)
             )
@@ -351,10 +353,10 @@ def mjcf_xml(
                 attrs["solimplimit"] = LIMIT_SOLIMP
             ET.SubElement(body, "joint", attrs)
         if meshes:
-            for part, material in child.visuals:
-                ET.SubElement(body, "geom", {"class": "visual", "mesh": part, "material": material})
-    for name, (body, pos) in sites.items():
-        ET.SubElement(bodies[body], "site", name=name, pos=_fmt(pos))
+            for mesh, material in child.visuals:
+                ET.SubElement(body, "geom", {"class": "visual", "mesh": mesh, "material": material})
+    for name, (site_body, pos) in sites.items():
+        ET.SubElement(bodies[site_body], "site", name=name, pos=_fmt(pos))
     if contact:
         _add_collision(bodies, design, height_m)
     if design.payload_kg > 0:
@@ -379,11 +381,13 @@ def mjcf_xml(
         joint, k, d0_m = spring.joint, spring.k_n_per_m, spring.d0_m
         span = working_span_m(design, joint)
         if span is not None:
-            part, cable = design.spring_part(joint)
+            spring_part, cable = design.spring_part(joint)
+            assert spring_part is not None  # a working span is a catalogue part's
             tendon.append(
                 ET.Comment(
-                    f" spring_{joint}: catalogue part {part.part} behind a {cable:g} mm cable:"
-                    f" k = {part.rate_n_per_mm:g} N/mm, initial tension {part.initial_tension_n:g}"
+                    f" spring_{joint}: catalogue part {spring_part.part} behind a {cable:g} mm"
+                    f" cable: k = {spring_part.rate_n_per_mm:g} N/mm, initial tension"
+                    f" {spring_part.initial_tension_n:g}"
                     f" N, equivalent free length d0 = {d0_m * MM_PER_M:.6g} mm. Its working span"
                     f" d = {span[0] * MM_PER_M:.6g}..{span[1] * MM_PER_M:.6g} mm is the tendon's"
                     " range (limited=false: recorded, not enforced); outside it the part goes"

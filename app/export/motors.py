@@ -7,6 +7,7 @@ comment, :func:`motor_comment`) as the CLI does on the terminal (:func:`motor_wa
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from typing import Any
 
 from app.design.design import Design
 from app.model.tree import MotorLimits
@@ -31,7 +32,7 @@ def motor_warnings(design: Design) -> list[str]:
     return verdict(design).warnings()
 
 
-def motor_comment(design: Design) -> ET.Comment:
+def motor_comment(design: Design) -> ET.Element[Any]:  # a comment's tag is not a str
     """The XML comment of the exports' motors: which motor each joint carries, and each joint
     no motor fits, with the shortfall."""
     v = verdict(design)

@@ -80,7 +80,7 @@ LIMIT_TRANSITION_DEG = 1.0
 SPRING_FORCES = ("auto", "PathSpring", "ExpressionBasedPointToPointForce")
 GROUND = "ground"
 # the rotation taking a joint frame's z (OpenSim's pin axis) onto the URDF joint axis
-_TO_AXIS = {
+_TO_AXIS: dict[tuple[float, ...], np.ndarray] = {
     (1.0, 0.0, 0.0): np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]),  # Ry(+90)
     (0.0, 1.0, 0.0): np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),  # Rx(-90)
     (0.0, 0.0, 1.0): np.eye(3),
@@ -193,8 +193,9 @@ def osim_xml(
             continue
         body = ET.SubElement(bodyset, "Body", name=j.child)
         add_geometry(body, j.child)
-        if carried_inertial(link.inertial) is not None:
-            mass, com, diag = link.inertial
+        inertial = carried_inertial(link.inertial)
+        if inertial is not None:
+            mass, com, diag = inertial
         else:
             mass, com, diag = LINK_KG, (0, 0, 0), (LINK_INERTIA,) * 3
         ET.SubElement(body, "mass").text = _fmt([mass])
@@ -202,6 +203,7 @@ def osim_xml(
         ET.SubElement(body, "inertia").text = _fmt([*diag, 0, 0, 0])
         R_origin = _rpy_matrix(j.rpy)
         if j.kind == "revolute":
+            assert j.axis is not None  # a revolute joint has one
             to_axis = _TO_AXIS[tuple(float(a) for a in j.axis)]
             el = ET.SubElement(jointset, "PinJoint", name=j.name)
             R_parent, R_child = R_origin @ to_axis, to_axis
@@ -214,6 +216,7 @@ def osim_xml(
             coord = ET.SubElement(ET.SubElement(el, "coordinates"), "Coordinate", name=j.name)
             ET.SubElement(coord, "default_value").text = "0"
             if j.mimic is None:
+                assert j.limit is not None  # a revolute joint has one
                 ET.SubElement(coord, "range").text = _fmt(j.limit[:2])
                 ET.SubElement(coord, "clamped").text = "true"
             else:
@@ -247,11 +250,12 @@ def osim_xml(
         (ba, pa), (bb, pb) = sites[f"{joint}_anchor"], sites[f"{joint}_attach"]
         span = working_span_m(design, joint)
         if span is not None:
-            part, cable = design.spring_part(joint)
+            spring_part, cable = design.spring_part(joint)
+            assert spring_part is not None  # a working span is a catalogue part's
             forces.append(
                 ET.Comment(
-                    f" spring_{joint}: catalogue part {part.part} behind a {cable:g} mm cable;"
-                    f" equivalent free length {d0 * MM_PER_M:.6g} mm; working span d ="
+                    f" spring_{joint}: catalogue part {spring_part.part} behind a {cable:g} mm"
+                    " cable; equivalent free length {d0 * MM_PER_M:.6g} mm; working span d ="
                     f" {span[0] * MM_PER_M:.6g}..{span[1] * MM_PER_M:.6g} mm (outside it the part"
                     " goes slack or is over-extended; the force below does not know). "
                 )
@@ -260,9 +264,9 @@ def osim_xml(
             sp = ET.SubElement(forces, "PathSpring", name=f"spring_{joint}")
             gp = ET.SubElement(sp, "GeometryPath", name="path")
             pts = ET.SubElement(ET.SubElement(gp, "PathPointSet"), "objects")
-            for label, body, pos in (("anchor", ba, pa), ("attach", bb, pb)):
+            for label, end_body, pos in (("anchor", ba, pa), ("attach", bb, pb)):
                 pp = ET.SubElement(pts, "PathPoint", name=label)
-                ET.SubElement(pp, "socket_parent_frame").text = _path(body)
+                ET.SubElement(pp, "socket_parent_frame").text = _path(end_body)
                 ET.SubElement(pp, "location").text = _fmt(pos)
             ET.SubElement(sp, "resting_length").text = _fmt([d0])
             ET.SubElement(sp, "stiffness").text = _fmt([k])
@@ -276,6 +280,7 @@ def osim_xml(
             ET.SubElement(ef, "expression").text = f"{float(k)!r}*(d-{float(d0)!r})"
     for j in joints:
         if j.kind == "revolute" and j.mimic is None:
+            assert j.limit is not None  # a revolute joint has one
             lim = ET.SubElement(forces, "CoordinateLimitForce", name=f"limit_{j.name}")
             ET.SubElement(lim, "coordinate").text = j.name
             lo, hi = (math.degrees(v) for v in j.limit[:2])
@@ -326,5 +331,5 @@ def loop_gap_m(model, state, design: Design) -> float:
             body, pos = sites[key]
             p = bodies.get(body).findStationLocationInGround(state, opensim.Vec3(*pos))
             ends.append([p.get(i) for i in range(3)])
-        out = max(out, float(np.linalg.norm(np.subtract(*ends))))
+        out = max(out, float(np.linalg.norm(np.subtract(ends[0], ends[1]))))
     return out

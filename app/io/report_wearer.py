@@ -25,7 +25,7 @@ PARTS = ("shoulder", "elbow")
 CUFF_SUPPORT = ("springs_only", "device")
 
 
-def _pct(value: float) -> float | None:
+def _pct(value: float | np.ndarray) -> float | None:  # a float, or a 0-d array
     return None if np.isnan(value) else round(float(value), 2)
 
 

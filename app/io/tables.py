@@ -59,7 +59,7 @@ def _canonical(name: str) -> str | None:
 
 def _separator(header_line: str) -> str:
     counts = {sep: header_line.count(sep) for sep in SEPARATORS}
-    sep = max(counts, key=counts.get)
+    sep = max(counts, key=counts.__getitem__)
     if counts[sep] == 0:
         raise TrajectoryError(
             f"header {header_line.strip()[:80]!r} has one column: expected the columns "
@@ -130,7 +130,7 @@ def read_trajectory_table(
             f"columns {names} appear more than once (as {repeated}): expected each once"
         )
     index = sorted(i for i, r in enumerate(roles) if r is not None)
-    names = [roles[i] for i in index]  # polars keeps the file's column order
+    names = [r for r in roles if r is not None]  # polars keeps the file's column order
     lo, hi = (np.asarray(v, dtype=float) for v in limits_deg)
     values = _read_numbers(pl, raw, sep, [raw_names[i] for i in index])
     if values is not None and not np.isnan(values).any():

@@ -142,7 +142,7 @@ def torques_json(
                     "velocity_deg_s": velocity_deg_s[i].tolist(),
                     "acceleration_deg_s2": acceleration_deg_s2[i].tolist(),
                 }
-                if velocity_deg_s is not None
+                if velocity_deg_s is not None and acceleration_deg_s2 is not None
                 else {}
             ),
         }

@@ -15,12 +15,14 @@ reference the tests compare against.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba as nb
 import numpy as np
 
 from app.model._kernel_jit import _sincos
 
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
+_JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 # scratch rows per body: c, s, w (3), dw (3), a (3), f (3), n (3); in T: the parent's w, dw, a
 # carried to the joint (forward), the body's f, n carried to the parent (backward); in X: q, qd,
 # qdd of the block transposed to one row per joint, and the torques accumulated

@@ -264,7 +264,9 @@ def _block(ch: Chain, q, qd, qdd, a_root: np.ndarray, out: np.ndarray) -> None:
     """One block of poses: q, qd, qdd (n, 6) -> out (n, 6), N*m."""
     n = q.shape[0]
     nb = len(ch)
-    cs, w, dw, acc, force, moment = ([None] * nb for _ in range(6))
+    # per body, set by the forward pass: (cos, sin), w, dw, a, f, n (3 components, each (n,))
+    empty: list[Any] = [None] * nb
+    cs, w, dw, acc, force, moment = (list(empty) for _ in range(6))
     zero = np.zeros(n)
     for i in range(nb):
         s_, m_ = ch.source[i], ch.multiplier[i]

@@ -103,11 +103,15 @@ class Joint:
     comment: str = ""
 
 
+# (mass kg, centre of mass (3,) m, principal moments of inertia (3,) kg*m^2)
+Inertial = tuple[float, tuple[float, float, float], tuple[float, float, float]]
+
+
 @dataclass
 class Link:
     name: str
     visuals: list[tuple[str, str]] = field(default_factory=list)  # (mesh part, material)
-    inertial: tuple[float, tuple[float, float, float], tuple[float, float, float]] | None = None
+    inertial: Inertial | None = None
 
 
 MotorLimits = dict[str, tuple[float, float]]  # joint -> (effort N*m, velocity rad/s)

@@ -25,10 +25,18 @@ class SpringPart(Protocol):
     """What the rules read of a catalogue part (app.springs.parts.SpringPart, which imports
     this module: a protocol here keeps the two off an import cycle)."""
 
-    part: str
-    outer_d_mm: float
-    max_load_n: float
-    max_extended_length_mm: float
+    # read-only (properties): the catalogue's part is a frozen dataclass
+    @property
+    def part(self) -> str: ...
+
+    @property
+    def outer_d_mm(self) -> float: ...
+
+    @property
+    def max_load_n(self) -> float: ...
+
+    @property
+    def max_extended_length_mm(self) -> float: ...
 
     @property
     def free_length_tolerance_mm(self) -> float: ...

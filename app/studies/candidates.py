@@ -97,6 +97,7 @@ def base_values(design: Design, size: int) -> dict[str, np.ndarray]:
     for joint in SPRING_JOINTS:
         if design.spring_part(joint)[0] is not None:
             _, _, d0, k = design.spring(joint)
+            assert k is not None  # a part gives its rate
             out["d0" + joint[1]] = np.full(size, float(d0))
             out["k" + joint[1]] = np.full(size, float(k))
     return out
@@ -170,7 +171,9 @@ def check_candidates(design: Design, values: dict[str, np.ndarray]) -> tuple[np.
     reason: list[str | None] = [None] * size
     bad = np.zeros(size, dtype=bool)
 
-    def flag(mask: np.ndarray, text: Callable[[int], str]) -> None:
+    # text(i): the reason of candidate i; Callable[..., str] as the lambdas below bind their
+    # loop's values as default arguments (mypy infers no lambda with defaults for [int])
+    def flag(mask: np.ndarray, text: Callable[..., str]) -> None:
         for i in np.flatnonzero(mask & ~bad):
             reason[i] = text(i)
         bad[:] |= mask

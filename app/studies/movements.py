@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -117,7 +118,7 @@ def derivatives(
         return np.zeros_like(x), np.zeros_like(x)
     if lowpass_hz is not None:
         x = lowpass(t, x, lowpass_hz)
-    edge = 2 if n >= 3 else 1
+    edge: Literal[1, 2] = 2 if n >= 3 else 1
     v = np.gradient(x, t, axis=0, edge_order=edge)
     a = np.gradient(v, t, axis=0, edge_order=edge)
     return v, a

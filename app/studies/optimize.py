@@ -171,7 +171,7 @@ def optimise_springs(
     hold_all = holding_torques(design, theta)
     s, c = sincos(theta)
     spring_all = torques_from_sincos(design, s, c)
-    changes: dict[str, float] = {}
+    changes: dict[str, float | None] = {}  # None: no catalogue part
     results = []
     for n, joint in enumerate(SPRING_JOINTS):
         col = JOINT_COLUMN[joint]
@@ -217,7 +217,9 @@ def optimise_springs(
         results.append(
             SpringResult(
                 joint,
-                *map(float, best_x),
+                float(best_x[0]),
+                float(best_x[1]),
+                float(best_x[2]),
                 k * MM,
                 before * NMM_PER_NM,
                 value * NMM_PER_NM,

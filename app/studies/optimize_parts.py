@@ -210,7 +210,9 @@ class _Joint:
         mo = bodies.moments(design, [body])
         self.w = bodies.holding_from_moments(mo, design, s, c)[:, JOINT_COLUMN[self.joint]]
 
-    def terms(self, b: float, c: float, rows=slice(None)):
+    def terms(
+        self, b: float, c: float, rows: slice | np.ndarray = slice(None)
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """hold (N*mm), u = b c dcos/dth (mm^2) and v = -u / d (mm) at the task poses (b, c mm)."""
         spring = SpringInstallation(self.joint, b, c)  # in mm: homogeneous in length
         u = b * c * self.dcos[rows]

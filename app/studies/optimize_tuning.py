@@ -27,7 +27,7 @@ from app.core.units import MM, MM_PER_M, NMM_PER_NM
 from app.design.design import Design
 from app.model import springs
 from app.model.evaluate import evaluate
-from app.springs.parts import INITIAL_TENSION_TOLERANCE, RATE_TOLERANCE
+from app.springs.parts import INITIAL_TENSION_TOLERANCE, RATE_TOLERANCE, SpringPart
 from app.studies.objectives import fit_rows, golden_rows, objective_value
 
 
@@ -79,6 +79,10 @@ class Sensitivity:
     tuned_nmm: float | None = None  # parts: every corner, the adjuster re-set at fitting
     tuned_setting_mm: float | None = None  # the adjuster's setting at the worst tuned corner
     free_length_tolerance_mm: float | None = None
+
+
+# (hold N*m, lever m, spring length mm, the part): _peak_at's fixed arguments at one joint
+_PeakArgs = tuple[np.ndarray, np.ndarray, np.ndarray, SpringPart]
 
 
 def _peak_at(hold, lever, d_mm, part, x, fk, ft, delta):
@@ -135,7 +139,7 @@ def tolerance_sensitivity(design: Design, dtheta_rad: np.ndarray) -> tuple[Sensi
                     lo = max(lo, d_max - part.max_extended_length_mm - delta)
                     hi = max(lo, hi)
 
-                    def f(x, fk=fk, ft=ft, delta=delta, args=args):
+                    def f(x, fk=fk, ft=ft, delta=delta, args: _PeakArgs = args):
                         return np.array([_peak_at(*args, xi, fk, ft, delta) for xi in x])
 
                     x, value = golden_rows(f, np.array([lo]), np.array([hi]))

@@ -193,7 +193,7 @@ class StudyResult:
 
     def design_at(self, index: int) -> Design:
         """The candidate ``index`` as a Design (validated)."""
-        changes = {}
+        changes: dict[str, float | None] = {}  # None: the field unset (a NaN in the study)
         for key, arr in self.values.items():
             v = float(arr[index])
             base = getattr(self.base, key)

@@ -52,6 +52,7 @@ class Angles:
         "forearm_elevation_deg",  # the forearm's angle from the trunk's downward axis
         "forearm_plane_deg",  # its direction seen from above: 0 lateral, 90 forward
     )
+    theta: np.ndarray  # (N, 6) rad, set once in __init__
 
     def __init__(self, theta: np.ndarray):
         object.__setattr__(self, "theta", theta)

@@ -6,6 +6,8 @@ stay modest because the browser renders in software (SwiftShader).
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import trimesh
 
@@ -151,4 +153,5 @@ def grid_shell(outer: np.ndarray, inner: np.ndarray) -> trimesh.Trimesh:
 
 
 def merge(meshes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
-    return trimesh.util.concatenate(meshes)
+    # typed as any Geometry (it joins paths too); meshes in, one mesh out
+    return cast(trimesh.Trimesh, trimesh.util.concatenate(meshes))

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -20,6 +22,9 @@ from app.model.tree import (
     mannequin_height_m,
     parallelogram_offsets,
 )
+
+if TYPE_CHECKING:
+    import trimesh
 
 URDF_NAME = "exoskeleton_mannequin.urdf"
 MESH_DIR = "meshes"
@@ -67,7 +72,7 @@ def mesh_parts(design: Design, height_m: float) -> dict[str, tuple]:
     }
 
 
-_BUILDERS = {
+_BUILDERS: dict[str, Callable[..., trimesh.Trimesh]] = {
     "body": mannequin.body_mesh,
     "left_arm": mannequin.left_arm_mesh,
     "deltoid": mannequin.right_deltoid_mesh,
@@ -96,7 +101,7 @@ _BUILDERS = {
 def _stl_bytes(builder: str, args: tuple) -> bytes:
     """Binary STL of one part; cached, so a slider that changes l4 rebuilds only the parts
     that depend on l4."""
-    return _BUILDERS[builder](*args).export(file_type="stl")
+    return cast(bytes, _BUILDERS[builder](*args).export(file_type="stl"))  # STL: binary
 
 
 # ---- XML -------------------------------------------------------------------------------------
@@ -130,11 +135,11 @@ def urdf_xml(design: Design, height_m: float | None = None) -> str:
             inertial = (FLOOR_KG, (0.0, 0.0, 0.0), (FLOOR_KGM2,) * 3)
         if inertial is not None:
             mass, com, (ixx, iyy, izz) = inertial
-            inertial = ET.SubElement(el, "inertial")
-            ET.SubElement(inertial, "origin", xyz=_fmt(com), rpy="0 0 0")
-            ET.SubElement(inertial, "mass", value=_fmt([mass]))
+            el_inertial = ET.SubElement(el, "inertial")
+            ET.SubElement(el_inertial, "origin", xyz=_fmt(com), rpy="0 0 0")
+            ET.SubElement(el_inertial, "mass", value=_fmt([mass]))
             ET.SubElement(
-                inertial,
+                el_inertial,
                 "inertia",
                 ixx=_fmt([ixx]),
                 ixy="0",
