@@ -23,12 +23,16 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import viser
 
 from app.core.errors import ExoProtoError
+from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
+
+if TYPE_CHECKING:  # viser 1.1.1 exports the bar's handle type from no public module
+    from viser._gui_handles import GuiProgressBarHandle
 
 ShowError = Callable[[str | None], None]  # shows a refusal or failure; None clears it
 
@@ -54,7 +58,7 @@ class Jobs:
     def add(
         self,
         button: viser.GuiButtonHandle,
-        bar: viser.GuiProgressBarHandle,
+        bar: GuiProgressBarHandle,
         show_error: ShowError,
         errors: tuple[type[Exception], ...] = (ExoProtoError,),
     ) -> Job:
@@ -79,10 +83,11 @@ class Jobs:
         if th is not None and th is not threading.current_thread():
             th.join(timeout=timeout_s)
 
-    def _running(self, on: bool, bar: viser.GuiProgressBarHandle) -> None:
+    def _running(self, on: bool, bar: GuiProgressBarHandle) -> None:
         for job in self._jobs:
             job.button.disabled = on
-        bar.value, bar.visible = START_PERCENT, on
+        set_value(bar, START_PERCENT)
+        bar.visible = on
 
 
 class Job:
@@ -92,7 +97,7 @@ class Job:
         self,
         jobs: Jobs,
         button: viser.GuiButtonHandle,
-        bar: viser.GuiProgressBarHandle,
+        bar: GuiProgressBarHandle,
         show_error: ShowError,
         errors: tuple[type[Exception], ...],
     ) -> None:
@@ -102,7 +107,7 @@ class Job:
 
     def progress(self, fraction: float) -> None:
         """Advance the bar to ``fraction`` (0..1) of the work."""
-        self.bar.value = 5.0 + 95.0 * fraction
+        set_value(self.bar, 5.0 + 95.0 * fraction)
 
     def chunk_map(self) -> Callable[[Callable, list, dict], list]:
         """A chunk runner for app.studies.study / population (their ``map_chunks`` hook): the

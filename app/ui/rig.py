@@ -88,6 +88,7 @@ class UrdfRig:
             if j.type == "fixed":
                 continue
             driver, mult, off = j.name, 1.0, 0.0
+            w, x, y, z = tf.SO3.from_matrix(origin[:3, :3]).wxyz
             if j.mimic is not None:
                 driver, mult, off = j.mimic.joint, float(j.mimic.multiplier), float(j.mimic.offset)
             if driver not in self._followers:
@@ -96,7 +97,7 @@ class UrdfRig:
                 _Follower(
                     frame=frame,
                     origin=tf.SO3.from_matrix(origin[:3, :3]),
-                    origin_wxyz=tuple(float(x) for x in tf.SO3.from_matrix(origin[:3, :3]).wxyz),
+                    origin_wxyz=(float(w), float(x), float(y), float(z)),
                     axis=np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis),
                     multiplier=mult,
                     offset=off,

@@ -153,7 +153,8 @@ class Scene:
             out = m.rgb is not None
             if out:
                 label.text = f"⚠ {m.joint} spring {m.here}"
-                label.position = tuple(float(x) for x in world[n].mean(axis=0))
+                cx, cy, cz = world[n].mean(axis=0)
+                label.position = (float(cx), float(cy), float(cz))
             if label.visible != out:
                 label.visible = out
 

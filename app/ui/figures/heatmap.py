@@ -25,9 +25,9 @@ from app.ui.figures.merit import FIGURES
 
 def heatmap_svg(
     x_label: str,
-    x_values: Sequence[float],
+    x_values: Sequence[float] | np.ndarray,
     y_label: str,
-    y_values: Sequence[float],
+    y_values: Sequence[float] | np.ndarray,
     z: np.ndarray,
     z_label: str,
     title: str = "",

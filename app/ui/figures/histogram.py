@@ -14,8 +14,8 @@ MARGIN_PX = 12  # the least room between the axis and the range's first value, p
 
 
 def histogram_svg(
-    counts: Sequence[int],
-    edges: Sequence[float],
+    counts: Sequence[int] | np.ndarray,
+    edges: Sequence[float] | np.ndarray,
     x_label: str,
     title: str = "",
     limit: float | None = None,

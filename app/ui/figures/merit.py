@@ -27,6 +27,18 @@ def _peak(col: int) -> Callable[[StudyResult], np.ndarray]:
     return lambda r: r.peak_balanced[:, col] * NMM_PER_NM
 
 
+def _motor_use(i: int) -> Callable[[StudyResult], np.ndarray]:
+    return lambda r: r.motor_use[:, i] * 100
+
+
+def _spring_force(i: int) -> Callable[[StudyResult], np.ndarray]:
+    return lambda r: r.spring_force_max[:, i]
+
+
+def _spring_share(col: int) -> Callable[[StudyResult], np.ndarray]:
+    return lambda r: peak_spring_share(r.peak_holding[:, col], r.peak_balanced[:, col]) * 100
+
+
 FIGURES: dict[str, Figure] = {
     "worst_motor_use": Figure(
         "worst motor use (peak / continuous rating)", "%", lambda r: r.worst_motor_use * 100
@@ -35,7 +47,7 @@ FIGURES: dict[str, Figure] = {
         f"motor_use_{j}": Figure(
             f"{j} motor use (peak / continuous rating)",
             "%",
-            lambda r, i=i: r.motor_use[:, i] * 100,
+            _motor_use(i),
         )
         for i, j in enumerate(MOTOR_JOINTS)
     },
@@ -46,13 +58,13 @@ FIGURES: dict[str, Figure] = {
     },
     **{
         f"spring_force_{j}": Figure(f"largest {j} spring force", "N",
-                                    lambda r, i=i: r.spring_force_max[:, i])
+                                    _spring_force(i))
         for i, j in enumerate(("R1", "R4", "R5"))
     },
     **{
         f"spring_share_{j}": Figure(
             f"{j} share carried by the spring (1 - peak motor / peak holding)", "%",
-            lambda r, c=c: peak_spring_share(r.peak_holding[:, c], r.peak_balanced[:, c]) * 100)
+            _spring_share(c))
         for j, c in (("R1", 1), ("R4", 4), ("R5", 5))
     },
 }  # fmt: skip

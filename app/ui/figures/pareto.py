@@ -98,7 +98,7 @@ def pareto_svg(
         f"<rect x='{left}' y='{top}' width='{pw}' height='{ph}' fill='none' stroke='#333'/>",
     ]
     on_front = set(front.tolist())
-    for i in np.flatnonzero(ok):
+    for i in np.flatnonzero(ok).tolist():
         if i in on_front:
             continue
         look = (
@@ -108,9 +108,9 @@ def pareto_svg(
         )
         out.append(f"<circle cx='{px(x[i]):.1f}' cy='{py(y[i]):.1f}' {look} data-index='{i}'/>")
     if front.size:
-        path = " ".join(f"{px(x[i]):.1f},{py(y[i]):.1f}" for i in front)
+        path = " ".join(f"{px(x[i]):.1f},{py(y[i]):.1f}" for i in front.tolist())
         out.append(f"<polyline points='{path}' fill='none' stroke='#d95f02' stroke-width='1.5'/>")
-    for i in front:
+    for i in front.tolist():
         tip = ", ".join(f"{k} = {fmt(result.values[k][i])} {UNITS[k]}" for k in keys)
         tip += f": {fmt(x[i])} {fx.unit}, {fmt(y[i])} {fy.unit}"
         out.append(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import viser
 
 from app.design.body import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M, PRESETS
+from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.state import AppContext, Guard, PrototypeState, Update
 
@@ -106,10 +107,10 @@ class BodyPanel:
         if u.sync_all:
             with self._guard:
                 for key, h in self.h_fields.items():
-                    h.value = float(getattr(d, key))
-                self.h_mass.value = s.body_mass_kg
-                self.h_height.value = s.height_m
-                self.h_preset.value = preset_label(s)
+                    set_value(h, float(getattr(d, key)))
+                set_value(self.h_mass, s.body_mass_kg)
+                set_value(self.h_height, s.height_m)
+                set_value(self.h_preset, preset_label(s))
         msg = s.messages.get("body")
         if msg != u.old.messages.get("body") or u.sync_all:
             self.h_error.content = error_html(msg, "body-error")

@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
+from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
 from app.ui.readouts.demo import demo_figures, demo_moves_title, movement_words
@@ -99,7 +100,7 @@ class DemoPanel:
     def update(self, u: Update) -> None:
         if u.sync_all:
             with self._guard:
-                self.h_preset.value = preset_label(u.new)
+                set_value(self.h_preset, preset_label(u.new))
         if self.on:
             self._draw(u.evaluation)
 

@@ -12,6 +12,7 @@ import viser
 
 from app.core.paths import example
 from app.design.design import Design
+from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.state import AppContext, Guard, PrototypeState, Update
 
@@ -115,13 +116,13 @@ class DevicePanel:
         label = device_label(d, self.realistic)
         if u.sync_all:
             with self._guard:
-                self.h_fields["payload_kg"].value = float(d.payload_kg)
+                set_value(self.h_fields["payload_kg"], float(d.payload_kg))
                 options = (PAPER_DEVICE, REALISTIC_DEVICE)
                 if label == CUSTOM_DEVICE:
                     options = (*options, CUSTOM_DEVICE)
                 if tuple(self.h_device.options) != options:
                     self.h_device.options = options
-                self.h_device.value = label
+                set_value(self.h_device, label)
         if u.design_changed or u.sync == "all":
             self.h_note.content = _device_note(d, label)
         msg = s.messages.get("device")

@@ -19,6 +19,7 @@ from app.io.trajectory import parse_trajectory_csv
 from app.model.evaluate import Evaluation, evaluate
 from app.studies.movements import DURATION_S, Movement, paper_movements, with_derivatives
 from app.studies.sizing import MotorVerdict, motor_duty, motor_verdict, sample_durations
+from app.ui.handles import set_value
 from app.ui.panels.files import send
 from app.ui.readouts.common import NMM_PER_NM, y_axis_size
 from app.ui.readouts.movements import duty_html, movement_error_html, movement_maxima_html
@@ -145,7 +146,7 @@ class Player:
             self.name = name
             self._evaluate()
             self.h_time.max = float(self.movement.t_s[-1]) or 0.01
-            self.h_time.value = 0.0
+            set_value(self.h_time, 0.0)
 
     def _paper_movements(self) -> dict[str, Movement]:
         return {
@@ -216,7 +217,7 @@ class Player:
             label = f"Upload: {mov.name}"
             self.movements[label] = mov
             self.h_select.options = tuple(self.movements)
-            self.h_select.value = label  # fires _select
+            set_value(self.h_select, label)  # fires _select
             for cb in self._listeners:
                 cb()
 
@@ -228,7 +229,7 @@ class Player:
         """Select movement ``name`` and play it from its start."""
         with self.ctx.lock:
             if self.h_select.value != name:
-                self.h_select.value = name  # fires _select
+                set_value(self.h_select, name)  # fires _select
             self.pause()
             self._set_time(0.0)
             self.show_index(0)
@@ -330,7 +331,7 @@ class Player:
 
     def _set_time(self, t: float) -> None:
         with self._time_guard:
-            self.h_time.value = float(t)
+            set_value(self.h_time, float(t))
 
     # ---- playback thread ------------------------------------------------------------------
     def play(self) -> None:

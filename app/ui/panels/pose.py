@@ -6,6 +6,7 @@ import math
 
 import viser
 
+from app.ui.handles import set_value
 from app.ui.readouts.common import JOINT_WORDS, error_html
 from app.ui.state import AppContext, Guard, Update
 
@@ -26,8 +27,8 @@ def _resend(h: viser.GuiSliderHandle[float]) -> None:
     through viser's public setter (which skips unchanged values); its message buffer keeps the
     latest update of a control, so browsers mostly receive just the value."""
     value = float(h.value)
-    h.value = math.nextafter(value, math.inf)
-    h.value = value
+    set_value(h, math.nextafter(value, math.inf))
+    set_value(h, value)
 
 
 class PosePanel:
@@ -82,7 +83,7 @@ class PosePanel:
                 # still holds what was entered (a newer browser value has its own change queued).
                 target = float(s.dtheta_deg[i])
                 if h.value != target and (u.sync_joints or h.value == self._last_read.get(i)):
-                    h.value = target
+                    set_value(h, target)
                 elif i == self._echo and h.value == target:
                     _resend(h)
         self._echo = None

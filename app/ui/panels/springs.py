@@ -16,6 +16,7 @@ import viser
 from app.core.errors import CatalogueError
 from app.design.fields import FIELDS, RULE_KEYS
 from app.springs.catalogue import SPRINGS_PATH, default_catalogue, parse_spring_catalogue
+from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.readouts.springs import catalogue_html, spring_part_html
 from app.ui.state import AppContext, Guard, Update
@@ -207,7 +208,7 @@ class SpringsPanel:
             with self._guard:
                 for joint in SPRING_SLIDERS:
                     part = d.spring_part(joint)[0]
-                    self.h_part[joint].value = "" if part is None else part.part
+                    set_value(self.h_part[joint], "" if part is None else part.part)
         if u.sync_all:
             with self._guard:
                 for key, h in self.h_fields.items():
@@ -218,17 +219,17 @@ class SpringsPanel:
                         v = d.spring(joint)[2 if key.startswith("d0") else 3]
                     else:
                         v = getattr(d, key)
-                    h.value = 0.0 if v is None else float(v)
+                    set_value(h, 0.0 if v is None else float(v))
                 for joint in SPRING_SLIDERS:
                     n = joint[1]
                     part = d.spring_part(joint)[0]
-                    self.h_part[joint].value = "" if part is None else part.part
+                    set_value(self.h_part[joint], "" if part is None else part.part)
                     has = part is not None
                     self.h_fields["d0" + n].disabled = s.zfl or has  # the part gives d0, k
                     self.h_fields["k" + n].disabled = has
                     self.h_fields["cable" + n].disabled = not has
                     self.h_ideal[joint].visible = has
-                self.h_zfl.value = s.zfl
+                set_value(self.h_zfl, s.zfl)
         if u.sync_all or u.design_changed or u.new.design.catalogue is not u.old.design.catalogue:
             for joint in SPRING_SLIDERS:
                 self.h_part_info[joint].content = spring_part_html(d, joint)

@@ -35,6 +35,7 @@ from app.ui.figures.heatmap import study_heatmap_svg
 from app.ui.figures.histogram import population_histogram_svg
 from app.ui.figures.merit import FIGURES
 from app.ui.figures.pareto import pareto_svg
+from app.ui.handles import set_value
 from app.ui.jobs import Jobs, error_next_to
 from app.ui.readouts.common import NMM_PER_NM, error_html
 from app.ui.readouts.study import (
@@ -214,7 +215,8 @@ class StudyPanel:
         key = KEY_LABELS[self.h_key[axis].value]
         with self.ctx.lock:
             lo, hi = default_range(self.ctx.state.design, key)
-        self.h_lo[axis].value, self.h_hi[axis].value = lo, hi
+        set_value(self.h_lo[axis], lo)
+        set_value(self.h_hi[axis], hi)
         self.h_lo[axis].label = f"Key {axis + 1} from, {UNITS[key]}"
         self.h_hi[axis].label = f"Key {axis + 1} to, {UNITS[key]}"
 
@@ -294,7 +296,7 @@ class StudyPanel:
         guard, self._guard = self._guard, True
         try:
             for h, k in zip(self.h_cell, cell, strict=True):
-                h.value = h.options[int(k)]
+                set_value(h, h.options[int(k)])
         finally:
             self._guard = guard
 

@@ -21,6 +21,7 @@ import numpy as np
 import viser
 
 from app.core.errors import ExoProtoError
+from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.readouts.wearer import PRESSURE_RGB, follow_html, wearer_html
 from app.ui.state import AppContext, Guard, PrototypeState, Update
@@ -94,7 +95,7 @@ class WearerPanel:
         s = u.new
         if s.follow_shoulder != bool(self.h_follow.value):
             with self._guard:
-                self.h_follow.value = s.follow_shoulder
+                set_value(self.h_follow, s.follow_shoulder)
         if _key(s) != _key(u.old) or self._shown_key is None or u.sync_all:
             with self._cond:
                 self._pending = s
