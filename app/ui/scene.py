@@ -92,13 +92,13 @@ class Scene:
         if old.exists():
             shutil.rmtree(old, ignore_errors=True)
 
-    def show_ghost(self, design: Design | None, height_m: float) -> None:
+    def show_ghost(self, design: Design | None, height_m: float | None) -> None:
         """Draw ``design``'s exoskeleton as a translucent ghost (design A of an A/B comparison),
-        at the same pose as the live one; None removes it."""
+        at the same pose as the live one; None removes it (``height_m`` is None with it)."""
         if self._ghost is not None:
             self._ghost.remove()
             self._ghost = None
-        if design is None:
+        if design is None or height_m is None:
             return
         self._ghost_generation += 1
         folder = self._dir / f"ghost{self._ghost_generation}"

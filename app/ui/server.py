@@ -42,7 +42,7 @@ DEMO_CAMERA_SHIFT_M = 0.12  # demo mode: the scene moves left of the panel by th
 
 # The tabs, in order: (title, icon, panel classes taking an AppContext, built top to bottom in
 # the tab). Adding a tab is one line; a panel module's class is found by its type (``panel``).
-TABS: tuple[tuple[str, viser.Icon, tuple[Callable[[AppContext], Panel], ...]], ...] = (
+TABS: tuple[tuple[str, viser.IconName, tuple[Callable[[AppContext], Panel], ...]], ...] = (
     ("Pose", viser.Icon.HAND_MOVE, (PosePanel, LoadRings)),
     ("Springs", viser.Icon.SPIRAL, (SpringsPanel,)),
     ("Body", viser.Icon.USER, (BodyPanel, DevicePanel)),
@@ -86,6 +86,7 @@ class PrototypeApp:
         self._view: tuple[np.ndarray, np.ndarray] | None = None  # (look_at, position), world m
         self.server.on_client_connect(self._client_connected)
         with self.lock:
+            assert self._state.height_m is not None  # set by PrototypeState.__post_init__
             self.scene.load_robot(self._state.design, self._state.height_m)
             self._set_camera()
             self._publish(Update(self._state, self._state, self._state.evaluation(), "all"))
@@ -181,6 +182,7 @@ class PrototypeApp:
             new = change(old)
             self._state = new
             if _geometry_key(new) != _geometry_key(old):  # meshes follow the lengths
+                assert new.height_m is not None  # set by PrototypeState.__post_init__
                 self.scene.load_robot(new.design, new.height_m)
                 sync = "all"
             self._publish(Update(old, new, new.evaluation(), sync))

@@ -131,8 +131,9 @@ class PrototypeState:
             )
         return self._ok("joints", dtheta_deg=tuple(float(v) for v in clipped), motion_deg=motion)
 
-    def with_design_values(self, section: str, **changes: float | None) -> PrototypeState:
-        """Change design fields; on a DesignError keep the last valid design and say why."""
+    def with_design_values(self, section: str, **changes: object) -> PrototypeState:
+        """Change design fields (numbers, part numbers, None; what a design file holds, checked
+        by ``Design.replace``); on a DesignError keep the last valid design and say why."""
         try:
             design = self.design.replace(**changes)
         except DesignError as exc:

@@ -54,6 +54,8 @@ class BodyPanel:
                 hint="Body mass and height percentiles: " + PRESETS["male_p95"].source,
             )
             self.h_preset.on_update(self._preset_cb)
+            # PrototypeState.__post_init__ sets both from the design when not given
+            assert ctx.state.body_mass_kg is not None and ctx.state.height_m is not None
             self.h_mass = gui.add_slider(
                 "Body mass, kg",
                 min=BODY_MASS_RANGE_KG[0],
@@ -105,6 +107,7 @@ class BodyPanel:
     def update(self, u: Update) -> None:
         s, d = u.new, u.new.design
         if u.sync_all:
+            assert s.body_mass_kg is not None and s.height_m is not None  # see __init__
             with self._guard:
                 for key, h in self.h_fields.items():
                     set_value(h, float(getattr(d, key)))

@@ -78,8 +78,12 @@ class DemoPanel:
                 if name in self._buttons:
                     continue
                 b = self.ctx.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
-                b.on_click(lambda _e, n=name: self.player.play_movement(n))
+                b.on_click(self._play(name))
                 self._buttons[name] = b
+
+    def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
+        """A button's callback: play movement ``name``."""
+        return lambda _e: self.player.play_movement(name)
 
     def _switch_cb(self, _event: viser.GuiEvent) -> None:
         with self.ctx.lock:

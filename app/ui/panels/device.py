@@ -117,7 +117,7 @@ class DevicePanel:
         if u.sync_all:
             with self._guard:
                 set_value(self.h_fields["payload_kg"], float(d.payload_kg))
-                options = (PAPER_DEVICE, REALISTIC_DEVICE)
+                options: tuple[str, ...] = (PAPER_DEVICE, REALISTIC_DEVICE)
                 if label == CUSTOM_DEVICE:
                     options = (*options, CUSTOM_DEVICE)
                 if tuple(self.h_device.options) != options:
@@ -132,7 +132,7 @@ class DevicePanel:
 
     def _draw_tool(self, s: PrototypeState, u: Update) -> None:
         side = tool_side_m(s.design.payload_kg)
-        props = {"visible": side > 0}
+        props: dict[str, object] = {"visible": side > 0}  # h_tool's properties to send
         if side > 0:
             props["dimensions"] = (side, side, side)
             q = self.ctx.scene.to_world(u.evaluation.Q[0])

@@ -41,7 +41,9 @@ LABEL_OFFSET_M = 0.06  # labels sit this far above or below their joint
 LABELLED = 2  # labels on the joints that work hardest (more overlap at the shoulder)
 SPRING_RGB = (34, 139, 230)
 NO_MOTOR_RGB = (134, 142, 150)
-_AXIS_TO_WXYZ = {  # turns the torus' z axis onto the joint's axis
+_AXIS_TO_WXYZ: dict[
+    tuple[int, ...], tuple[float, float, float, float]
+] = {  # turns the torus' z axis onto the joint's axis
     (1, 0, 0): (np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0),
     (0, 1, 0): (np.sqrt(0.5), -np.sqrt(0.5), 0.0, 0.0),
     (0, 0, 1): (1.0, 0.0, 0.0, 0.0),
@@ -49,7 +51,8 @@ _AXIS_TO_WXYZ = {  # turns the torus' z axis onto the joint's axis
 
 
 def _hex_rgb(colour: str) -> tuple[int, int, int]:
-    return tuple(int(colour[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+    r, g, b = (int(colour[i : i + 2], 16) for i in (1, 3, 5))
+    return r, g, b
 
 
 def joint_loads(ev: Evaluation, mode: str, verdict: MotorVerdict) -> list[tuple[float, str, str]]:

@@ -95,12 +95,13 @@ class SpringsPanel:
             # issue 19: each rule a design key, range from the field table
             for key in RULE_KEYS:
                 unit, words, rng = FIELDS[key]
-                h = gui.add_number(
+                assert rng is not None  # the table gives every rule a range
+                h_rule = gui.add_number(
                     f"{key}, {unit}", initial_value=float(getattr(d, key)), min=rng.lo,
                     max=rng.hi, step=0.005 if unit in ("-", "kg") else 0.5, hint=words,
                 )  # fmt: skip
-                h.on_update(self._field_cb(key, h))
-                self.h_fields[key] = h
+                h_rule.on_update(self._field_cb(key, h_rule))
+                self.h_fields[key] = h_rule
         self.h_error = gui.add_html(error_html(None, "springs-error"))
 
     def _part_controls(self, joint: str) -> None:
@@ -241,8 +242,8 @@ class SpringsPanel:
             )
         if msg_changed or u.sync_all:
             self.h_error.content = error_html(msgs["springs"], "springs-error")
-            for joint, h in self.h_errors.items():
-                h.content = error_html(msgs[f"springs/{joint}"], f"springs-error-{joint}")
+            for joint, h_msg in self.h_errors.items():
+                h_msg.content = error_html(msgs[f"springs/{joint}"], f"springs-error-{joint}")
 
     def close(self) -> None:
         pass

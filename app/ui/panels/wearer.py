@@ -119,6 +119,7 @@ class WearerPanel:
                 if self._closed:
                     return
                 s, self._pending = self._pending, None
+                assert s is not None  # the wait above ends on a pending state (or returns)
                 last = time.monotonic()
             try:
                 shown = self._compute(s)

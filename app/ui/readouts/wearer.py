@@ -16,9 +16,15 @@ PRESSURE_LEVELS = {
     "discomfort": (LEVEL_COLOURS["high"], "uncomfortable"),
     "pain": (LEVEL_COLOURS["over"], "painful"),
 }
-PRESSURE_RGB = {  # the cuffs in the scene, the same colours
-    k: tuple(int(c[i : i + 2], 16) for i in (1, 3, 5)) for k, (c, _w) in PRESSURE_LEVELS.items()
-}
+
+
+def _rgb(colour: str) -> tuple[int, int, int]:
+    """'#rrggbb' -> (r, g, b), 0..255."""
+    r, g, b = (int(colour[i : i + 2], 16) for i in (1, 3, 5))
+    return r, g, b
+
+
+PRESSURE_RGB = {k: _rgb(c) for k, (c, _w) in PRESSURE_LEVELS.items()}  # the cuffs in the scene
 CUFF_WORDS = {"upper_arm": "Upper-arm cuff", "forearm": "Forearm cuff"}
 OK_MARK = '<span style="color:#2f9e44">✓</span>'
 OUT_MARK = '<b style="color:#e03131">⚠ outside</b>'
