@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 import viser
+from viser import uplot
 
 from app.core.errors import TrajectoryError
 from app.io.report import PAPER_MAXIMA_NMM, paper_figures, torques_csv
@@ -37,11 +38,11 @@ DURATION_RANGE_S = (0.5, 10.0)
 HOLDING_RGB, BALANCED_RGB, INERTIAL_RGB, REQUIRED_RGB = "#868e96", "#1971c2", "#f08c00", "#2f9e44"
 
 
-def chart_series(j: int) -> tuple[dict, ...]:
+def chart_series(j: int) -> tuple[uplot.Series, ...]:
     """The lines of joint ``j``'s chart, labelled in plain words with their unit (N·mm), then
     the marker of the sample shown ("now")."""
     sprung = j not in (2, 3)
-    lines = [
+    lines: list[uplot.Series] = [
         {"label": "t, s"},
         {
             "label": "gravity (holding still), N·mm" + ("" if sprung else " = motor"),
@@ -118,7 +119,7 @@ class Player:
         b = gui.add_button("Download movement torques (CSV)", icon=viser.Icon.DOWNLOAD)
         b.on_click(lambda e: send(e, f"exoproto-{self.name}-torques.csv", self.csv_bytes()))
         self.h_plots: list[viser.GuiUplotHandle] = []
-        self._series: list[tuple[dict, ...]] = []  # per chart, without design A's line
+        self._series: list[tuple[uplot.Series, ...]] = []  # per chart, without design A's line
         self.ev_a: Evaluation | None = None
         for j in PLOT_JOINTS:
             series = chart_series(j)
@@ -269,7 +270,7 @@ class Player:
             marker[k] = req[k]
             lines = [hold] if j in (2, 3) else [hold, bal]
             lines += [inertial, req]
-            series = list(base)
+            series: list[uplot.Series] = list(base)
             if self.ev_a is not None:  # design A, dashed orange, before the marker
                 lines.append(self.ev_a.required[idx, j] * NMM_PER_NM)
                 series.insert(
@@ -278,19 +279,25 @@ class Player:
                         "label": "A: the motor must give, N·mm",
                         "stroke": "#e67700",
                         "width": 1.5,
-                        "dash": [6, 4],
+                        "dash": (6, 4),
                     },
                 )
             # uPlot's autoscale turns NaN (the marker's gaps) into an empty chart: fix the range.
             lo = float(min(x.min() for x in lines))
             hi = float(max(x.max() for x in lines))
             pad = max(0.05 * (hi - lo), 1.0)
-            scales = {"x": {"time": False}, "y": {"auto": False, "range": (lo - pad, hi + pad)}}
+            scales: dict[str, uplot.Scale] = {
+                "x": {"time": False},
+                "y": {"auto": False, "range": (lo - pad, hi + pad)},
+            }
             if h.scales != scales:
                 h.scales = scales
             # room for the labels: "-6,000" needs more than uPlot's default, "-12,000" more
-            axes = ({}, {"size": y_axis_size((lo - pad, hi + pad), least_px=60)})
-            if tuple(h.axes) != axes:
+            axes: tuple[uplot.Axis, ...] = (
+                {},
+                {"size": y_axis_size((lo - pad, hi + pad), least_px=60)},
+            )
+            if tuple(h.axes or ()) != axes:
                 h.axes = axes
             if tuple(h.series) != tuple(series):
                 h.series = tuple(series)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 import viser
@@ -133,7 +134,7 @@ class StudyPanel:
                 self.h_n.append(
                     gui.add_number(f"Key {axis + 1} points", n, min=1, max=MAX_POINTS, step=1)
                 )
-                h.on_update(lambda _, a=axis: self._key_changed(a))
+                h.on_update(self._key_cb(axis))
             self.h_figure = gui.add_dropdown(
                 "Figure", tuple(FIGURE_LABELS), initial_value=tuple(FIGURE_LABELS)[0]
             )
@@ -254,7 +255,12 @@ class StudyPanel:
             map_chunks=self.map_job.chunk_map(), chunk=max(1, math.ceil(size / 20)),
         )  # fmt: skip
 
+    def _key_cb(self, axis: int) -> Callable[[viser.GuiEvent], None]:
+        """Key ``axis``'s dropdown callback."""
+        return lambda _: self._key_changed(axis)
+
     def _map_done(self, result: study.StudyResult) -> None:
+        assert result.axes is not None  # the panel runs grid studies
         self.result = result
         self._runs += 1
         self.before = None
@@ -277,21 +283,25 @@ class StudyPanel:
         r = self.result
         if r is None:
             return None
-        return tuple(  # type: ignore[return-value]
+        assert r.axes is not None  # a grid study (_map_done)
+        i, j = (
             h.options.index(h.value) if h.value in h.options else 0
             for h, ax in zip(self.h_cell, r.axes, strict=True)
         )
+        return i, j
 
     def selected_index(self) -> int | None:
-        cell = self.selected()
-        return None if cell is None else int(np.ravel_multi_index(cell, self.result.shape))
+        cell, r = self.selected(), self.result
+        return None if cell is None or r is None else int(np.ravel_multi_index(cell, r.shape))
 
     def select(self, i: int, j: int) -> None:
         """Choose cell (i, j) (as the two dropdowns do)."""
+        assert self.result is not None  # after a study
         self._select(int(np.ravel_multi_index((i, j), self.result.shape)))
         self.redraw()
 
     def _select(self, flat: int) -> None:
+        assert self.result is not None  # after a study
         cell = np.unravel_index(flat, self.result.shape)
         guard, self._guard = self._guard, True
         try:
@@ -342,6 +352,7 @@ class StudyPanel:
                                 selected=cell, title=fig.label)  # fmt: skip
         self.h_map.content = map_html(r, self.figure(), svg, stale)
         idx = self.selected_index()
+        assert idx is not None  # a result is shown
         self.h_cell_text.content = cell_html(r, idx, self.figure())
         self.h_apply.disabled = idx is None or not bool(r.valid[idx])
 
@@ -451,6 +462,7 @@ class StudyPanel:
             return
         joint = HIST_JOINTS[self.h_hist_joint.value]
         col = int(joint[1])
+        assert self.own_peaks_nmm is not None  # set with self.pop
         svg = population_histogram_svg(
             pop, joint, marker_nmm=float(self.own_peaks_nmm[col]), width=460, height=320,
             title=f"{len(pop.bodies)} people, springs {pop.to_json()['springs']}",

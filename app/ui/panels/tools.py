@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import viser
+from viser import uplot
 
 from app.core.errors import ExoProtoError
 from app.design.design import Design
@@ -58,7 +59,7 @@ class DesignTools:
             self.h_undo.on_click(lambda _: self.undo())
             self.h_plots = []
             for j in (1, 4, 5):
-                series = (
+                series: tuple[uplot.Series, ...] = (
                     {"label": "t, s"},
                     {"label": f"R{j} holding, N·mm", "stroke": "#adb5bd", "width": 1.5},
                     {"label": "current springs", "stroke": "#1971c2", "width": 2},
@@ -139,7 +140,7 @@ class DesignTools:
                 ev1.balanced[:, j] * NMM_PER_NM,
             )
             # a y axis wide enough for the labels ("-2,000": the default clips the sign)
-            axes = ({}, {"size": y_axis_size(np.concatenate(lines))})
+            axes: tuple[uplot.Axis, ...] = ({}, {"size": y_axis_size(np.concatenate(lines))})
             if h.axes != axes:
                 h.axes = axes
             h.data = (mov.t_s[idx], *lines)
