@@ -210,7 +210,9 @@ class _Joint:
         body = bodies.Body("unit", link, 1.0, tuple(unit), (0.0, 0.0, 0.0))
         self.w = bodies_holding(design, [body], s, c)[:, JOINT_COLUMN[self.joint]]
 
-    def terms(self, b: float, c: float, rows=slice(None)):
+    def terms(
+        self, b: float, c: float, rows: slice | np.ndarray = slice(None)
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """hold (N*mm), u = b c dcos/dth (mm^2) and v = -u / d (mm) at the task poses (b, c mm)."""
         spring = SpringInstallation(self.joint, b, c)  # in mm: homogeneous in length
         u = b * c * self.dcos[rows]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import viser
 
 from app.design.body import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M, PRESETS
+from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.state import AppContext, Guard, PrototypeState, Update
 
@@ -53,6 +54,8 @@ class BodyPanel:
                 hint="Body mass and height percentiles: " + PRESETS["male_p95"].source,
             )
             self.h_preset.on_update(self._preset_cb)
+            # PrototypeState.__post_init__ sets both from the design when not given
+            assert ctx.state.body_mass_kg is not None and ctx.state.height_m is not None
             self.h_mass = gui.add_slider(
                 "Body mass, kg",
                 min=BODY_MASS_RANGE_KG[0],
@@ -104,12 +107,13 @@ class BodyPanel:
     def update(self, u: Update) -> None:
         s, d = u.new, u.new.design
         if u.sync_all:
+            assert s.body_mass_kg is not None and s.height_m is not None  # see __init__
             with self._guard:
                 for key, h in self.h_fields.items():
-                    h.value = float(getattr(d, key))
-                self.h_mass.value = s.body_mass_kg
-                self.h_height.value = s.height_m
-                self.h_preset.value = preset_label(s)
+                    set_value(h, float(getattr(d, key)))
+                set_value(self.h_mass, s.body_mass_kg)
+                set_value(self.h_height, s.height_m)
+                set_value(self.h_preset, preset_label(s))
         msg = s.messages.get("body")
         if msg != u.old.messages.get("body") or u.sync_all:
             self.h_error.content = error_html(msg, "body-error")

@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
+from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
 from app.ui.readouts.demo import demo_figures, demo_moves_title, movement_words
@@ -77,8 +78,12 @@ class DemoPanel:
                 if name in self._buttons:
                     continue
                 b = self.ctx.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
-                b.on_click(lambda _e, n=name: self.player.play_movement(n))
+                b.on_click(self._play(name))
                 self._buttons[name] = b
+
+    def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
+        """A button's callback: play movement ``name``."""
+        return lambda _e: self.player.play_movement(name)
 
     def _switch_cb(self, _event: viser.GuiEvent) -> None:
         with self.ctx.lock:
@@ -99,7 +104,7 @@ class DemoPanel:
     def update(self, u: Update) -> None:
         if u.sync_all:
             with self._guard:
-                self.h_preset.value = preset_label(u.new)
+                set_value(self.h_preset, preset_label(u.new))
         if self.on:
             self._draw(u.evaluation)
 

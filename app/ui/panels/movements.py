@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 import viser
+from viser import uplot
 
 from app.core.errors import TrajectoryError
 from app.io.report import PAPER_MAXIMA_NMM, paper_figures, torques_csv
@@ -19,6 +20,7 @@ from app.io.trajectory import parse_trajectory_csv
 from app.model.evaluate import Evaluation, evaluate
 from app.studies.movements import DURATION_S, Movement, paper_movements, with_derivatives
 from app.studies.sizing import MotorVerdict, motor_duty, motor_verdict, sample_durations
+from app.ui.handles import set_value
 from app.ui.panels.files import send
 from app.ui.readouts.common import NMM_PER_NM, y_axis_size
 from app.ui.readouts.movements import duty_html, movement_error_html, movement_maxima_html
@@ -36,11 +38,11 @@ DURATION_RANGE_S = (0.5, 10.0)
 HOLDING_RGB, BALANCED_RGB, INERTIAL_RGB, REQUIRED_RGB = "#868e96", "#1971c2", "#f08c00", "#2f9e44"
 
 
-def chart_series(j: int) -> tuple[dict, ...]:
+def chart_series(j: int) -> tuple[uplot.Series, ...]:
     """The lines of joint ``j``'s chart, labelled in plain words with their unit (N·mm), then
     the marker of the sample shown ("now")."""
     sprung = j not in (2, 3)
-    lines = [
+    lines: list[uplot.Series] = [
         {"label": "t, s"},
         {
             "label": "gravity (holding still), N·mm" + ("" if sprung else " = motor"),
@@ -117,7 +119,7 @@ class Player:
         b = gui.add_button("Download movement torques (CSV)", icon=viser.Icon.DOWNLOAD)
         b.on_click(lambda e: send(e, f"exoproto-{self.name}-torques.csv", self.csv_bytes()))
         self.h_plots: list[viser.GuiUplotHandle] = []
-        self._series: list[tuple[dict, ...]] = []  # per chart, without design A's line
+        self._series: list[tuple[uplot.Series, ...]] = []  # per chart, without design A's line
         self.ev_a: Evaluation | None = None
         for j in PLOT_JOINTS:
             series = chart_series(j)
@@ -145,7 +147,7 @@ class Player:
             self.name = name
             self._evaluate()
             self.h_time.max = float(self.movement.t_s[-1]) or 0.01
-            self.h_time.value = 0.0
+            set_value(self.h_time, 0.0)
 
     def _paper_movements(self) -> dict[str, Movement]:
         return {
@@ -216,7 +218,7 @@ class Player:
             label = f"Upload: {mov.name}"
             self.movements[label] = mov
             self.h_select.options = tuple(self.movements)
-            self.h_select.value = label  # fires _select
+            set_value(self.h_select, label)  # fires _select
             for cb in self._listeners:
                 cb()
 
@@ -228,7 +230,7 @@ class Player:
         """Select movement ``name`` and play it from its start."""
         with self.ctx.lock:
             if self.h_select.value != name:
-                self.h_select.value = name  # fires _select
+                set_value(self.h_select, name)  # fires _select
             self.pause()
             self._set_time(0.0)
             self.show_index(0)
@@ -268,7 +270,7 @@ class Player:
             marker[k] = req[k]
             lines = [hold] if j in (2, 3) else [hold, bal]
             lines += [inertial, req]
-            series = list(base)
+            series: list[uplot.Series] = list(base)
             if self.ev_a is not None:  # design A, dashed orange, before the marker
                 lines.append(self.ev_a.required[idx, j] * NMM_PER_NM)
                 series.insert(
@@ -277,19 +279,25 @@ class Player:
                         "label": "A: the motor must give, N·mm",
                         "stroke": "#e67700",
                         "width": 1.5,
-                        "dash": [6, 4],
+                        "dash": (6, 4),
                     },
                 )
             # uPlot's autoscale turns NaN (the marker's gaps) into an empty chart: fix the range.
             lo = float(min(x.min() for x in lines))
             hi = float(max(x.max() for x in lines))
             pad = max(0.05 * (hi - lo), 1.0)
-            scales = {"x": {"time": False}, "y": {"auto": False, "range": (lo - pad, hi + pad)}}
+            scales: dict[str, uplot.Scale] = {
+                "x": {"time": False},
+                "y": {"auto": False, "range": (lo - pad, hi + pad)},
+            }
             if h.scales != scales:
                 h.scales = scales
             # room for the labels: "-6,000" needs more than uPlot's default, "-12,000" more
-            axes = ({}, {"size": y_axis_size((lo - pad, hi + pad), least_px=60)})
-            if tuple(h.axes) != axes:
+            axes: tuple[uplot.Axis, ...] = (
+                {},
+                {"size": y_axis_size((lo - pad, hi + pad), least_px=60)},
+            )
+            if tuple(h.axes or ()) != axes:
                 h.axes = axes
             if tuple(h.series) != tuple(series):
                 h.series = tuple(series)
@@ -330,7 +338,7 @@ class Player:
 
     def _set_time(self, t: float) -> None:
         with self._time_guard:
-            self.h_time.value = float(t)
+            set_value(self.h_time, float(t))
 
     # ---- playback thread ------------------------------------------------------------------
     def play(self) -> None:

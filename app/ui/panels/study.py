@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 import viser
@@ -35,6 +36,7 @@ from app.ui.figures.heatmap import study_heatmap_svg
 from app.ui.figures.histogram import population_histogram_svg
 from app.ui.figures.merit import FIGURES
 from app.ui.figures.pareto import pareto_svg
+from app.ui.handles import set_value
 from app.ui.jobs import Jobs, error_next_to
 from app.ui.readouts.common import NMM_PER_NM, error_html
 from app.ui.readouts.study import (
@@ -132,7 +134,7 @@ class StudyPanel:
                 self.h_n.append(
                     gui.add_number(f"Key {axis + 1} points", n, min=1, max=MAX_POINTS, step=1)
                 )
-                h.on_update(lambda _, a=axis: self._key_changed(a))
+                h.on_update(self._key_cb(axis))
             self.h_figure = gui.add_dropdown(
                 "Figure", tuple(FIGURE_LABELS), initial_value=tuple(FIGURE_LABELS)[0]
             )
@@ -214,7 +216,8 @@ class StudyPanel:
         key = KEY_LABELS[self.h_key[axis].value]
         with self.ctx.lock:
             lo, hi = default_range(self.ctx.state.design, key)
-        self.h_lo[axis].value, self.h_hi[axis].value = lo, hi
+        set_value(self.h_lo[axis], lo)
+        set_value(self.h_hi[axis], hi)
         self.h_lo[axis].label = f"Key {axis + 1} from, {UNITS[key]}"
         self.h_hi[axis].label = f"Key {axis + 1} to, {UNITS[key]}"
 
@@ -252,7 +255,12 @@ class StudyPanel:
             map_chunks=self.map_job.chunk_map(), chunk=max(1, math.ceil(size / 20)),
         )  # fmt: skip
 
+    def _key_cb(self, axis: int) -> Callable[[viser.GuiEvent], None]:
+        """Key ``axis``'s dropdown callback."""
+        return lambda _: self._key_changed(axis)
+
     def _map_done(self, result: study.StudyResult) -> None:
+        assert result.axes is not None  # the panel runs grid studies
         self.result = result
         self._runs += 1
         self.before = None
@@ -275,26 +283,30 @@ class StudyPanel:
         r = self.result
         if r is None:
             return None
-        return tuple(  # type: ignore[return-value]
+        assert r.axes is not None  # a grid study (_map_done)
+        i, j = (
             h.options.index(h.value) if h.value in h.options else 0
             for h, ax in zip(self.h_cell, r.axes, strict=True)
         )
+        return i, j
 
     def selected_index(self) -> int | None:
-        cell = self.selected()
-        return None if cell is None else int(np.ravel_multi_index(cell, self.result.shape))
+        cell, r = self.selected(), self.result
+        return None if cell is None or r is None else int(np.ravel_multi_index(cell, r.shape))
 
     def select(self, i: int, j: int) -> None:
         """Choose cell (i, j) (as the two dropdowns do)."""
+        assert self.result is not None  # after a study
         self._select(int(np.ravel_multi_index((i, j), self.result.shape)))
         self.redraw()
 
     def _select(self, flat: int) -> None:
+        assert self.result is not None  # after a study
         cell = np.unravel_index(flat, self.result.shape)
         guard, self._guard = self._guard, True
         try:
             for h, k in zip(self.h_cell, cell, strict=True):
-                h.value = h.options[int(k)]
+                set_value(h, h.options[int(k)])
         finally:
             self._guard = guard
 
@@ -340,6 +352,7 @@ class StudyPanel:
                                 selected=cell, title=fig.label)  # fmt: skip
         self.h_map.content = map_html(r, self.figure(), svg, stale)
         idx = self.selected_index()
+        assert idx is not None  # a result is shown
         self.h_cell_text.content = cell_html(r, idx, self.figure())
         self.h_apply.disabled = idx is None or not bool(r.valid[idx])
 
@@ -449,6 +462,7 @@ class StudyPanel:
             return
         joint = HIST_JOINTS[self.h_hist_joint.value]
         col = int(joint[1])
+        assert self.own_peaks_nmm is not None  # set with self.pop
         svg = population_histogram_svg(
             pop, joint, marker_nmm=float(self.own_peaks_nmm[col]), width=460, height=320,
             title=f"{len(pop.bodies)} people, springs {pop.to_json()['springs']}",
