@@ -27,13 +27,16 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's app package
+CHECKOUT = Path(__file__).resolve().parents[1]
+if (CHECKOUT / "app").is_dir():  # run from a checkout: its app package, not an installed one
+    sys.path.insert(0, str(CHECKOUT))
 
 from app import Design, evaluate  # noqa: E402
+from app.core.paths import example  # noqa: E402
 from app.design.design import JOINTS, SPRING_JOINTS  # noqa: E402
 from app.studies.movements import TABLE3_DEG  # noqa: E402
 
-REALISTIC = Path(__file__).resolve().parent / "realistic.json"
+REALISTIC = example("realistic.json")  # beside this file, in a checkout or a wheel
 MOV3_END_DEG = TABLE3_DEG["mov3"]  # (0, -15, -5, 15, -45, -100)
 
 

@@ -29,7 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's app package
+CHECKOUT = Path(__file__).resolve().parents[1]
+if (CHECKOUT / "app").is_dir():  # run from a checkout: its app package, not an installed one
+    sys.path.insert(0, str(CHECKOUT))
 
 from app import Design, evaluate  # noqa: E402
 from app.design.design import JOINTS, SPRING_JOINTS  # noqa: E402

@@ -26,7 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's app package
+CHECKOUT = Path(__file__).resolve().parents[1]
+if (CHECKOUT / "app").is_dir():  # run from a checkout: its app package, not an installed one
+    sys.path.insert(0, str(CHECKOUT))
 
 from app import Design  # noqa: E402
 from app.design.actuators import MOTOR_JOINTS, load_catalogue  # noqa: E402

@@ -30,7 +30,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's app package
+CHECKOUT = Path(__file__).resolve().parents[1]
+if (CHECKOUT / "app").is_dir():  # run from a checkout: its app package, not an installed one
+    sys.path.insert(0, str(CHECKOUT))
 
 from app import Design  # noqa: E402
 from app.export import write_mjcf_folder, write_osim_folder  # noqa: E402
