@@ -100,6 +100,16 @@ BAD_ARGUMENTS = [
     (("study", "--vary", "zz=1:2:3"), "--vary = 'zz' is invalid: expected one of 'l1'"),
     (("population", "--n", "0"), "--n = 0 is invalid: expected at least 1 person"),
     (("warm-up", "--cache-dir", "/proc/exoproto"), "--cache-dir = '/proc/exoproto' is invalid"),
+    # issue 29: a port out of range, a wrong count of numbers: one line, not argparse's usage
+    (("serve", "--port", "99999"), "--port 99999 is invalid: expected a port number in 1-65535"),
+    (("serve", "--port", "http"), "--port http is invalid: expected a port number in 1-65535"),
+    (("torques", "--dtheta", "0", "0", "0", "0", "0"), "--dtheta: expected 6 numbers (dtheta0."),
+    (("torques", "--dtheta", *"0000000"), "(dtheta0..dtheta5, deg), got 7"),
+    (
+        ("wearer", "--dtheta", "0", "0", "0", "0", "0", "x"),
+        "6 numbers (dtheta0..dtheta5, deg), got 'x'",
+    ),
+    (("study", "--vary", "k4=1:2:2", "--tasks"), "--tasks: expected at least 1 task (movements,"),
 ]
 
 
@@ -326,3 +336,110 @@ def test_time_unit_ms_reads_milliseconds_and_the_warning_is_one_line(tmp_path):
     v_s = np.array([p["velocity_deg_s"] for p in s["samples"]])
     np.testing.assert_allclose(v_ms, 1000.0 * v_s, rtol=1e-9, atol=1e-9)
     assert np.abs(v_ms[:, 5]).max() == pytest.approx(50 / 200 / 0.01, rel=1e-6)  # 25 deg/s
+
+
+# ---- issue 29: a bad port, a wrong count of numbers, what a command wrote ----------------------
+def test_a_port_in_use_is_one_line_and_the_process_exits(tmp_path):
+    import socket
+    import time
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        t0 = time.perf_counter()
+        proc = run("serve", "--port", str(port), check=False)  # run's timeout: a hang fails
+        seconds = time.perf_counter() - t0
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr == (
+        f"error: --port {port} is in use on 127.0.0.1: stop what listens there, or give another "
+        "--port (1-65535)\n"
+    )
+    assert seconds < 30  # no server was started: the refusal comes before viser loads
+
+
+def _counted_flags():
+    """(command, flag, action) for every flag of the command line that takes several values."""
+    import argparse
+
+    from app.cli.main import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if action.nargs not in (None, 0, "?") and action.option_strings:
+                yield name, action.option_strings[0], action
+
+
+def test_every_flag_of_several_values_is_read_by_the_one_counting_action():
+    from app.cli.common import CountedValues
+
+    flags = list(_counted_flags())
+    # --dtheta (torques, wearer, screenshot) and --tasks (study, population) at least
+    assert {(c, f) for c, f, _ in flags} >= {
+        ("torques", "--dtheta"), ("wearer", "--dtheta"), ("screenshot", "--dtheta"),
+        ("study", "--tasks"), ("population", "--tasks"),
+    }  # fmt: skip
+    for command, flag, action in flags:
+        assert isinstance(action, CountedValues), (command, flag)
+
+
+@pytest.mark.parametrize(("command", "flag", "action"), list(_counted_flags()))
+def test_a_wrong_count_of_values_is_one_line_naming_the_flag_and_the_count(
+    command, flag, action, capsys
+):
+    from app.cli.main import main
+
+    n = (action.count if action.count is not None else action.at_least) - 1
+    assert main([command, flag, *["0"] * n]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err == f"error: {flag}: expected {action.expected()}, got {n}\n"
+    if flag == "--dtheta":
+        assert action.expected() == "6 numbers (dtheta0..dtheta5, deg)"
+
+
+def test_help_shows_the_six_increments_of_dtheta():
+    usage = " ".join(run("torques", "--help").stdout.split())
+    assert "--dtheta D0 D1 D2 D3 D4 D5" in usage
+
+
+WRITING = [
+    # (command and flags, the file or folder it writes relative to tmp_path, --json: to stderr)
+    (("urdf", "--out", "{d}/u"), "u/exoskeleton_mannequin.urdf"),
+    (("mjcf", "--out", "{d}/m", "--no-meshes"), "m/exoskeleton.xml"),
+    (("osim", "--out", "{d}/o", "--no-meshes"), "o/exoskeleton.osim"),
+    (("workspace", "--n", "50", "--out", "{d}/w.csv"), "w.csv"),
+    (("torques", "--dtheta", *"000000", "--out", "{d}/t.csv"), "t.csv"),
+    (("wearer", "--dtheta", *"000000", "--out", "{d}/we.csv"), "we.csv"),
+    (("optimize-springs", "--ideal", "--out", "{d}/o.json"), "o.json"),
+    (("optimize-springs", "--ideal", "--out", "{d}/oj.json", "--json"), "oj.json"),
+    (("study", "--vary", "k4=0.5:1:2", "--out", "{d}/s.csv"), "s.csv"),
+    (("study", "--vary", "k4=0.5:1:2", "--out", "{d}/sj.csv", "--json"), "sj.csv"),
+    (("population", "--n", "20", "--out", "{d}/p.csv"), "p.csv"),
+    (("population", "--n", "20", "--out", "{d}/pj.csv", "--json"), "pj.csv"),
+]
+
+
+@pytest.mark.parametrize(("args", "written"), WRITING, ids=lambda v: " ".join(v[:1]))
+def test_every_writing_command_says_what_it_wrote(args, written, tmp_path):
+    proc = run(*(a.format(d=tmp_path) for a in args))
+    path = tmp_path / written
+    assert path.is_file()
+    said = proc.stderr if "--json" in args else proc.stdout
+    lines = [line for line in said.splitlines() if line.startswith("wrote ")]
+    assert len(lines) == 1 and str(path) in lines[0], said
+    if "--json" in args:
+        json.loads(proc.stdout)  # stdout stays one JSON document
+    if args[0] == "urdf":  # the meshes beside it, counted
+        n = len(list((tmp_path / "u" / "meshes").iterdir()))
+        assert n > 10 and lines[0].endswith(f" and {n} mesh files in {tmp_path / 'u' / 'meshes'}")
+
+
+def test_every_command_with_out_is_among_the_writing_tests():
+    import re
+
+    usage = run("--help").stdout
+    commands = re.search(r"\{([a-z,-]+)\}", usage).group(1).split(",")
+    writes = {c for c in commands if "--out" in run(c, "--help").stdout}
+    # screenshot: tests/browser/test_screenshot_cli.py checks its "wrote" line (it needs Chromium)
+    assert writes - {"screenshot"} == {args[0] for args, _ in WRITING}

@@ -10,11 +10,12 @@ import warnings
 from collections.abc import Sequence
 
 from app.cli.commands import COMMANDS, DEFAULT
+from app.cli.common import Parser
 from app.core.errors import ExoProtoError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="python -m app",
         description="ExoProto: virtual prototype of the Bilancia & Berselli (2021) exoskeleton.",
     )
@@ -45,8 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
         argv = [DEFAULT.NAME, *argv]  # bare `python -m app [--design F ...]` starts the app
-    args = parser.parse_args(argv)
     try:
+        args = parser.parse_args(argv)  # a flag's own check (common.CountedValues) refuses here
         with _warnings_as_lines():
             status = args.run(args)
     except ExoProtoError as exc:

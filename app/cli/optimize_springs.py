@@ -99,8 +99,9 @@ def run(args: argparse.Namespace) -> None:
     # the proof is a fresh evaluation of the written file, not the optimiser's own figures
     written = Design.load(out, design.catalogue)
     summary = optimiser_summary(design, written, tasks, args.objective)
-    if args.json:
+    if args.json:  # stdout stays one JSON document: the line on stderr
         print(json.dumps({"tasks": args.tasks, "out": str(out), **summary}, indent=2))
+        print(f"wrote {out}", file=sys.stderr)
         return
     print(format_optimiser_summary(summary, args.tasks, len(tasks)))
     print(f"wrote {out}")

@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from app.cli.common import add_design, add_model_folder, design_from_args, warn_unfit_motors
+from app.cli.common import (
+    add_design,
+    add_model_folder,
+    design_from_args,
+    say_wrote_model,
+    warn_unfit_motors,
+)
 
 NAME = "osim"
 HELP = "write the OpenSim .osim model (springs, closed loops) + meshes"
@@ -22,5 +28,5 @@ def run(args: argparse.Namespace) -> None:
     path = write_osim_folder(
         design, Path(args.out), height_m=args.height, meshes=not args.no_meshes
     )
-    print(f"wrote {path}")
+    say_wrote_model(path, meshes=not args.no_meshes)
     warn_unfit_motors(design)

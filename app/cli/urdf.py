@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from app.cli.common import add_design, design_from_args, warn_unfit_motors
+from app.cli.common import add_design, design_from_args, say_wrote_model, warn_unfit_motors
 
 NAME = "urdf"
 HELP = "write the URDF + meshes folder"
@@ -28,5 +28,5 @@ def run(args: argparse.Namespace) -> None:
 
     design = design_from_args(args)
     path = write_urdf_folder(design, Path(args.out), height_m=args.height)
-    print(f"wrote {path}")
+    say_wrote_model(path)
     warn_unfit_motors(design)
