@@ -514,7 +514,7 @@ def test_the_browser_names_the_motors_of_the_one_verdict(app):
         assert f"but none fits {verdict.task} (⚠ below)" in r2 and "fine" not in r2
         assert 'data-testid="duty-unfit-R4"' not in duty
         sizing = app.tools.h_sizing.content
-        assert _size(sizing, "R2") == "none fits"
+        assert _size(sizing, "R2") == "NONE FITS"
         assert _size(sizing, "R4") == verdict.joints["R4"].actuator.model
         # the ring at R2 is red (no motor fits), whatever its use of the strongest motor
         ring = app.load.rings["R2"]
@@ -529,7 +529,7 @@ def test_the_browser_names_the_motors_of_the_one_verdict(app):
 
 
 def _size(html: str, joint: str) -> str:
-    return re.search(rf"data-testid='size-{joint}'>([^<]*)<", html).group(1)
+    return re.search(rf"data-testid='size-{joint}'[^>]*>([^<]*)<", html).group(1)
 
 
 def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(app):

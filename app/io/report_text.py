@@ -9,6 +9,7 @@ from typing import Any
 from app.design.design import JOINTS
 from app.io.report_wearer import format_wearer
 from app.io.spring_table import format_spring_table, format_tolerance
+from app.studies.sizing import motor_word
 
 
 def format_report(rep: dict[str, Any]) -> str:
@@ -76,7 +77,11 @@ def format_motor_sizing(motors: dict[str, Any]) -> list[str]:
             f"  {j:<6}{m['peak_nmm']:10.1f}{m['peak_required_nmm']:10.1f}{m['rms_nmm']:10.1f}  "
             f"{m['actuator'] or 'none fits':<15}{m['paper_actuator']:<15}"
         )
-    lines += [f"  NONE FITS: {m['shortfall']}" for m in motors["joints"].values() if m["shortfall"]]
+    lines += [
+        f"  {motor_word(False, motors['margin'])}: {m['shortfall']}"
+        for m in motors["joints"].values()
+        if m["actuator"] is None
+    ]
     return lines
 
 
@@ -93,7 +98,7 @@ def format_duty(duty: dict[str, Any]) -> list[str]:
     ]
     for j, m in duty["joints"].items():
         u = m["uses"]
-        verdict = f"fits x{duty['margin']:g}" if m["fits"] else "NONE FITS: strongest shown"
+        verdict = motor_word(m["fits"], duty["margin"]) + ("" if m["fits"] else ": strongest shown")
         lines.append(
             f"  {j:<6}{m['actuator']:<15}{m['hold_nmm']:9.0f} {u['hold']:5.0%} "
             f"{m['peak_nmm']:9.0f} {u['peak torque']:5.0%} "

@@ -10,7 +10,13 @@ import numpy as np
 
 from app.design.design import SPRING_JOINTS, Design
 from app.model.springs import spring_checks, stiffness_n_per_mm
-from app.springs.parts import INITIAL_TENSION_TOLERANCE, RATE_TOLERANCE, SpanCheck
+from app.springs.parts import (
+    INITIAL_TENSION_TOLERANCE,
+    RATE_TOLERANCE,
+    RULE_BROKEN,
+    SpanCheck,
+    outcome_word,
+)
 from app.studies.optimize_tuning import tolerance_sensitivity
 
 
@@ -36,6 +42,8 @@ def spring_check_dict(chk: SpanCheck) -> dict[str, Any]:
         "stretch_ratio": None if not np.isfinite(chk.stretch_ratio) else chk.stretch_ratio,
         "status": chk.status,
         "ok": chk.ok,
+        "outcome": chk.outcome,
+        "verdict": outcome_word(chk),
         "words": chk.words,
         "accepted": chk.accepted,
         "broken_rules": list(chk.broken_rules),
@@ -89,7 +97,10 @@ def format_spring_table(rows: list[dict[str, Any]]) -> list[str]:
             f"{r['free_length_mm']:7.1f}{r['length_min_mm']:7.1f}-{r['length_max_mm']:<6.1f}"
             f"{r['force_min_n']:7.1f}-{r['force_max_n']:<6.1f}  {', '.join(margins)}"
         )
-        lines.append(f"  {'':<7}{'OK' if r['ok'] else 'NOT BUILDABLE'}: {r['words']}")
+        words = r["words"]
+        if r["outcome"] == RULE_BROKEN:
+            words += ", but not every installation rule is met"
+        lines.append(f"  {'':<7}{r['verdict']}: {words}")
         for rule in r.get("broken_rules", []):
             lines.append(f"  {'':<7}RULE NOT MET: {rule}")
         for rule in r.get("binding_rules", []):

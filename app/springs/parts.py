@@ -298,6 +298,37 @@ class SpanCheck:
             return "never compressed over the range (an idealised spring: no part chosen)"
         return "; ".join(self.reasons + self.warnings) or STATUS_WORDS[OK]
 
+    @property
+    def outcome(self) -> str:
+        """PASSED, WARNED, RULE_BROKEN or FAILED: see :func:`check_outcome`."""
+        return check_outcome(self)
+
+
+# ---- a check's outcome and the one word it is printed with ------------------------------------
+PASSED = "passed"  # in its span, every rule met, nothing to warn of
+WARNED = "warning"  # in its span, but implausible as built (an idealised spring stretched far)
+RULE_BROKEN = "rule not met"  # in its span, but an installation rule is not met
+FAILED = "failed"  # out of its span somewhere in the joint's range
+OUTCOME_WORDS = {PASSED: "OK", WARNED: "WARNING", RULE_BROKEN: "RULE NOT MET",
+                 FAILED: "NOT BUILDABLE"}  # fmt: skip
+
+
+def check_outcome(chk: SpanCheck) -> str:
+    """The outcome of a span check, the worst that applies: FAILED (out of span: its
+    ``reasons``), RULE_BROKEN (``broken_rules``), WARNED (``warnings``), else PASSED."""
+    if chk.reasons:
+        return FAILED
+    if chk.broken_rules:
+        return RULE_BROKEN
+    if chk.warnings:
+        return WARNED
+    return PASSED
+
+
+def outcome_word(chk: SpanCheck) -> str:
+    """The one word every view prints a span check with ("OK" only for PASSED)."""
+    return OUTCOME_WORDS[check_outcome(chk)]
+
 
 def check_part(
     joint: str,

@@ -21,7 +21,7 @@ import numpy as np
 
 from app.core.errors import InputError
 from app.core.joints import MOTOR_COLUMNS
-from app.design.actuators import MOTOR_JOINTS, Actuator, Catalogue, load_catalogue
+from app.design.actuators import MOTOR_JOINTS, Actuator, Catalogue, load_catalogue, use_level
 from app.design.design import Design
 from app.model.evaluate import evaluate
 from app.studies.movements import DURATION_S, Movement, paper_movements
@@ -252,6 +252,18 @@ class JointVerdict:
             f"{need * factor:.3g} {unit}, the strongest, {a.model}, gives {rating:.3g} {unit}; "
             f"{u[k] * factor:.0%} of it)"
         )
+
+
+def motor_word(fits: bool, margin: float) -> str:
+    """The one word a motor's verdict is printed with: "fits x1.25" where a catalogue motor
+    covers the task with the margin, else "NONE FITS" (never a word of a passed check)."""
+    return f"fits x{margin:g}" if fits else "NONE FITS"
+
+
+def motor_level(fits: bool, use_fraction: float) -> str:
+    """The use level a motor is drawn with ('ok', 'high', 'over'): its use where a catalogue
+    motor fits, 'over' where none does (the strongest is shown, never as fine)."""
+    return use_level(use_fraction) if fits else "over"
 
 
 @dataclass(frozen=True)

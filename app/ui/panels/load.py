@@ -12,10 +12,10 @@ import numpy as np
 import trimesh
 import viser
 
-from app.design.actuators import MOTOR_JOINTS, use_level
+from app.design.actuators import MOTOR_JOINTS
 from app.design.design import JOINTS, SPRING_JOINTS
 from app.model.evaluate import Evaluation
-from app.studies.sizing import MotorVerdict, motor_verdict
+from app.studies.sizing import MotorVerdict, motor_level, motor_verdict
 from app.ui.readouts.common import LEVEL_COLOURS
 from app.ui.readouts.load import load_legend
 from app.ui.state import AppContext, Update
@@ -72,7 +72,7 @@ def joint_loads(ev: Evaluation, mode: str, verdict: MotorVerdict) -> list[tuple[
         elif j in MOTOR_JOINTS:
             u = abs(t) / motors[j].continuous_torque_nm
             fits = verdict.joints[j].fits
-            level = use_level(u) if fits else "over"
+            level = motor_level(fits, u)
             whose = "its motor" if fits else f"the strongest, {motors[j].model}: none fits"
             out.append((t, level, f"{j} {name}: {abs(t):.1f} N·m, {u:.0%} of {whose}"))
         else:

@@ -7,8 +7,8 @@ import html
 
 import numpy as np
 
-from app.design.actuators import use_level
 from app.model.evaluate import Evaluation
+from app.studies.sizing import motor_level
 from app.ui.readouts.common import LEVEL_COLOURS, LEVEL_WORDS, MOTOR_WORDS, NMM_PER_NM, STYLE
 
 
@@ -86,11 +86,10 @@ def duty_html(
     lines = []
     for j, d in duty.items():
         use = d.uses[d.binding]
-        level = use_level(use)
         v = None if verdict is None else verdict.joints[j]
+        level = motor_level(v is None or v.fits, use)  # none fits the task: never shown as fine
         words = LEVEL_WORDS[level]
         if v is not None and not v.fits:
-            level = "over"  # no catalogue motor fits the task: never shown as fine
             words = f"but none fits {html.escape(verdict.task)} (⚠ below)"
         others = ", ".join(
             f"{d.uses[k] * 100:.0f}% of {k}" for k in DUTY_LIMIT_WORDS if k != d.binding

@@ -7,9 +7,19 @@ import html
 
 from app.design.design import Design
 from app.model.springs import spring_check
-from app.springs.parts import COMPRESSED, SLACK
-from app.ui.readouts.common import STYLE
-from app.ui.readouts.spans import OUT_OF_SPAN_HEX
+from app.springs.parts import (
+    COMPRESSED,
+    FAILED,
+    PASSED,
+    RULE_BROKEN,
+    SLACK,
+    WARNED,
+    SpanCheck,
+    SpringPart,
+    outcome_word,
+)
+from app.ui.readouts.common import LEVEL_COLOURS, STYLE
+from app.ui.readouts.spans import OUT_OF_SPAN_HEX, RANGE_WARNING_HEX
 
 
 def _margin(value: float | None, unit: str) -> str:
@@ -24,9 +34,44 @@ def spring_part_html(design: Design, joint: str) -> str:
     """What a designer needs of ``joint``'s spring: the catalogue part (number, wire, cable,
     rate, initial tension, maximum load, working span) and over the joint's whole range its
     length and force range and the margins to the span's ends; for an idealised spring one line
-    (``data-testid="part-R4"``, ``data-part`` the part number or "")."""
-    chk = spring_check(design, joint)
+    (``data-testid="part-R4"``, ``data-part`` the part number or ""). See :func:`check_html`."""
     part, cable = design.spring_part(joint)
+    return check_html(spring_check(design, joint), part, cable)
+
+
+# The verdict line under a spring's table: its colour and sentence by the check's outcome (the
+# word itself is parts.outcome_word's, the same as the report's)
+_VERDICT_COLOURS = {PASSED: LEVEL_COLOURS["ok"], WARNED: RANGE_WARNING_HEX,
+                    RULE_BROKEN: OUT_OF_SPAN_HEX, FAILED: OUT_OF_SPAN_HEX}  # fmt: skip
+
+
+def verdict_html(chk: SpanCheck) -> str:
+    """One line saying how ``chk`` came out, led by its outcome word ("OK" only when it passed;
+    ``data-testid="verdict-R4"``, ``data-outcome`` the outcome code)."""
+    outcome = chk.outcome
+    if outcome == PASSED:
+        what = (
+            f"stays in its working span over the whole {chk.joint} range"
+            if chk.part is not None
+            else chk.words
+        )
+    elif outcome == RULE_BROKEN:
+        what = f"stays in its working span over the whole {chk.joint} range, but an " + (
+            "installation rule is not met (below)"
+        )
+    else:
+        what = chk.words
+    mark = "" if outcome == PASSED else "⚠ "
+    return (
+        f'<div data-testid="verdict-{chk.joint}" data-outcome="{outcome}" '
+        f'style="color:{_VERDICT_COLOURS[outcome]}">{mark}{outcome_word(chk)}: '
+        f"{html.escape(what)}.</div>"
+    )
+
+
+def check_html(chk: SpanCheck, part: SpringPart | None, cable: float) -> str:
+    """:func:`spring_part_html` of a check already made (pure: typed-in checks in the tests)."""
+    joint = chk.joint
     n = joint[1]
     over = (
         f"Over the whole {joint} range: length {chk.length_min_mm:.1f}–{chk.length_max_mm:.1f} mm"
@@ -37,7 +82,11 @@ def spring_part_html(design: Design, joint: str) -> str:
             f"Idealised spring (no catalogue part): k{n} and d0{n} as set below. {over} Type a "
             "part number to fit a real extension spring."
         )
-        return f'<div data-testid="part-{joint}" data-part="" style="font-size:0.78em">{body}</div>'
+        said = "" if chk.outcome == PASSED else verdict_html(chk)  # compressed, stretched far
+        return (
+            f'<div data-testid="part-{joint}" data-part="" data-ok="{int(chk.ok)}" '
+            f'style="font-size:0.78em">{body}{said}</div>'
+        )
     lo, hi = part.span_mm(cable)
     # below its span the part gives no pull (slack cable or closed coils): not the line's F < F0
     f_lo = (
@@ -62,11 +111,6 @@ def spring_part_html(design: Design, joint: str) -> str:
         ("Margin: load", _margin(chk.margin_load_n, "N")),
     )  # fmt: skip
     cells = "".join(f'<tr><td class="l">{k}</td><td class="l">{v}</td></tr>' for k, v in rows)
-    verdict = (
-        f'<div style="color:#2f9e44">Stays in its working span over the whole {joint} range.</div>'
-        if chk.ok
-        else f'<div style="color:{OUT_OF_SPAN_HEX}">⚠ {html.escape(chk.words)}</div>'
-    )
     # issue 19: the installation rules broken (in red) and those that bind
     rules = "".join(
         f'<div data-testid="rule-{joint}" style="color:{OUT_OF_SPAN_HEX}">Rule not met: '
@@ -77,7 +121,7 @@ def spring_part_html(design: Design, joint: str) -> str:
     return (
         f'{STYLE}<div data-testid="part-{joint}" data-part="{html.escape(part.part)}" '
         f'data-ok="{int(chk.ok)}" data-accepted="{int(chk.accepted)}" style="font-size:0.78em">'
-        f'<table class="exo-t">{cells}</table>{verdict}{rules}</div>'
+        f'<table class="exo-t">{cells}</table>{verdict_html(chk)}{rules}</div>'
     )
 
 

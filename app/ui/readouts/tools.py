@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import html
 
-from app.ui.readouts.common import NMM_PER_NM, STYLE
+from app.studies.sizing import motor_level, motor_word
+from app.ui.readouts.common import LEVEL_COLOURS, NMM_PER_NM, STYLE
 
 
 def optimiser_error_html(error: str) -> str:
@@ -45,7 +46,9 @@ def sizing_html(verdict, stand_in: bool) -> str:
     rows = "".join(
         f"<tr><td class='l'><b>{j}</b></td><td>{v.hold_nm * NMM_PER_NM:.0f}</td>"
         f"<td>{v.peak_torque_nm * NMM_PER_NM:.0f}</td><td>{v.rms_torque_nm * NMM_PER_NM:.0f}</td>"
-        f"<td data-testid='size-{j}'>{v.actuator.model if v.actuator else 'none fits'}</td>"
+        f"<td data-testid='size-{j}' data-fits='{str(v.fits).lower()}' style='color:"
+        f"{LEVEL_COLOURS[motor_level(v.fits, 0.0)]}'>"
+        f"{html.escape(v.actuator.model) if v.fits else motor_word(False, v.margin)}</td>"
         f"<td>{v.uses()[v.binding]:.0%} {v.binding}</td></tr>"
         for j, v in verdict.joints.items()
     )
