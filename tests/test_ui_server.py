@@ -24,8 +24,8 @@ def app():
     proto.close()
 
 
-def _cell(html: str, testid: str) -> str:
-    m = re.search(rf'data-testid="{testid}"[^>]*>([^<]*)<', html)
+def _cell(html: str, testid: str, quote: str = '"') -> str:
+    m = re.search(rf"data-testid={quote}{testid}{quote}[^>]*>([^<]*)<", html)
     assert m, f"{testid} not in readout"
     return m.group(1)
 
@@ -290,15 +290,33 @@ def test_keep_as_a_then_change_b_shows_both_and_their_difference(app):
     for i, j in enumerate(("R0", "R1", "R2", "R3", "R4", "R5")):
         a = float(_cell(html, f"ab-A-balanced-{j}"))
         b = float(_cell(html, f"ab-B-balanced-{j}"))
-        d = float(_cell(html, f"ab-diff-balanced-{j}"))
+        d = float(_cell(html, f"ab-size-balanced-{j}"))
         assert a == pytest.approx(ea.balanced[0, i] * 1e3, abs=0.5)
         assert b == pytest.approx(eb.balanced[0, i] * 1e3, abs=0.5)
-        assert d == pytest.approx((eb.balanced[0, i] - ea.balanced[0, i]) * 1e3, abs=0.5)
-    assert "d04 50.0 → 40.0" in html
+        # issue 29: the change in size of the numbers shown, |B| - |A|
+        shown_a, shown_b = round(ea.balanced[0, i] * 1e3), round(eb.balanced[0, i] * 1e3)
+        assert d == abs(shown_b) - abs(shown_a)
+    assert "d04 50.0 → 40.0 mm" in html
+    # the Movements tab's figures over Mov 1-3 compare B with A (not with the paper)
+    from app.studies.movements import paper_movements
+
+    maxima = app.player.h_maxima.content
+    assert "data-against='A'" in maxima
+    movs = paper_movements().values()
+    m4b_a = max(np.abs(evaluate(design_a, m.dtheta_rad).balanced[:, 4]).max() for m in movs)
+    m4b_b = max(np.abs(evaluate(design_b, m.dtheta_rad).balanced[:, 4]).max() for m in movs)
+    assert float(_cell(maxima, "a-max-M4b", quote="'")) == round(m4b_a * 1e3)
+    assert float(_cell(maxima, "paper-max-M4b", quote="'")) == round(m4b_b * 1e3)
+    size = _cell(maxima, "ab-size-M4b", quote="'").split()[0]
+    assert float(size) == round(m4b_b * 1e3) - round(m4b_a * 1e3)
     # the movement charts carry A's line (R4 has a spring: t, holding, after the springs,
     # inertial, required, A, marker); at the paper's 5 s linear ramps the inertial part is tiny
     r4 = app.player.h_plots[3]
     assert len(r4.data) == 7 and r4.series[5]["label"].startswith("A:")
+    from app.ui.colours import A_HEX
+    from app.ui.panels.movements import INERTIAL_RGB
+
+    assert r4.series[5]["stroke"] == A_HEX != INERTIAL_RGB  # A's own colour
     mov = app.player.movement
     ev_a = evaluate(design_a, mov.dtheta_rad, mov.velocity_rad_s, mov.acceleration_rad_s2)
     np.testing.assert_allclose(r4.data[5], ev_a.required[app.player._plot_idx, 4] * 1e3)
@@ -306,6 +324,7 @@ def test_keep_as_a_then_change_b_shows_both_and_their_difference(app):
     assert "balanced_nmm,R4" in csv_text and "d04" in csv_text
     app.apply(lambda s: s.with_a(False))  # "Forget A"
     assert app.scene.ghost is None and len(app.player.h_plots[3].data) == 6
+    assert "data-against='A'" not in app.player.h_maxima.content  # the paper's figures again
     app.springs.h_fields["d04"].value = 50.0
     app.apply(lambda s: s.reset_pose(), sync="all")
 

@@ -14,6 +14,11 @@ RAMP_CSS = (
     + ")"
 )
 GREY = np.array([150, 150, 150], dtype=np.uint8)
+# Design A of an A/B comparison, everywhere it is drawn (the scene's ghost, the charts' dashed
+# line, the table's and legends' "A"): purple, apart from every other colour of the charts
+# (holding grey, after the springs blue, motion orange, required green, now red).
+A_RGB = (174, 62, 201)
+A_HEX = "#ae3ec9"
 
 
 def ramp_colors(values: np.ndarray, lo: float, hi: float) -> np.ndarray:

@@ -14,11 +14,11 @@ from app.design.design import SPRING_JOINTS, Design
 from app.export.urdf import ACTUATED_JOINTS, T_world_base, write_urdf_folder
 from app.model.evaluate import Evaluation
 from app.model.springs import endpoints
-from app.ui.colours import GREY, RAMP_CSS, ramp_colors, tension_colors
+from app.ui.colours import A_RGB, GREY, RAMP_CSS, ramp_colors, tension_colors
 from app.ui.readouts.spans import OUT_OF_SPAN_RGB, spring_span_colors, spring_span_marks
 from app.ui.rig import UrdfRig
 
-GHOST_RGB = (253, 126, 20)  # design A: orange, translucent
+GHOST_RGB = A_RGB  # design A: its own colour (app.ui.colours), translucent
 GHOST_OPACITY = 0.5
 OUT_OF_SPAN_THICKNESS = 0.03  # the springs' lines are 0.01
 

@@ -1,5 +1,6 @@
 """A/B in the page (issue 11, "Must show"): keep the design as A with its button, change a spring
-of B with its slider; the A, B and B - A cells equal two independent ``evaluate`` calls."""
+of B with its slider; the A and B cells equal two independent ``evaluate`` calls, and the
+change in size |B| - |A| those of the numbers shown (issue 29)."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ def _expected(a: Design, b: Design) -> dict[str, float]:
         for kind in ("holding", "balanced"):
             va, vb = getattr(ea, kind)[0, i] * 1e3, getattr(eb, kind)[0, i] * 1e3
             out[f"ab-A-{kind}-{j}"], out[f"ab-B-{kind}-{j}"] = va, vb
-            out[f"ab-diff-{kind}-{j}"] = vb - va
+            out[f"ab-size-{kind}-{j}"] = abs(round(vb)) - abs(round(va))
     return out
 
 
@@ -41,7 +42,9 @@ def test_ab_readouts_equal_two_evaluate_calls(exo, proto):
     a, b = Design.paper(), Design.paper().replace(d04=40.0, b4=150.0, m1=3.0)
     exo.tab("Compare A/B")
     exo.wait_torques(_expected(a, b))
-    assert "d04 50.0 → 40.0" in exo.text("ab-changed")
+    assert "d04 50.0 → 40.0 mm" in exo.text("ab-changed")
+    r4 = exo.text("ab-words-R4")  # the headline, in words: R4's motor from A to B, size first
+    assert r4.startswith("R4 motor: ") and ("larger" in r4 or "smaller" in r4), r4
     # B is the live design: the main table agrees with B
     ev_b = evaluate(b, np.radians(POSE))
     assert float(exo.text("balanced-R4")) == pytest.approx(ev_b.balanced[0, 4] * 1e3, abs=0.5)
@@ -61,6 +64,7 @@ def test_same_body_folds_the_equal_holding_rows(exo):
         {
             "ab-A-balanced-R4": ea.balanced[0, 4] * 1e3,
             "ab-B-balanced-R4": eb.balanced[0, 4] * 1e3,
-            "ab-diff-balanced-R4": (eb.balanced[0, 4] - ea.balanced[0, 4]) * 1e3,
+            "ab-size-balanced-R4": abs(round(eb.balanced[0, 4] * 1e3))
+            - abs(round(ea.balanced[0, 4] * 1e3)),
         }
     )

@@ -1,6 +1,7 @@
-"""Compare tab: "keep as A" freezes the current design; the scene draws A as an orange ghost at
-the same pose, the table shows A, B (the live design) and B - A at the current pose, the
-movement charts overlay A, and both download as one comparison file (JSON or CSV)."""
+"""Compare tab: "keep as A" freezes the current design; the scene draws A as a ghost in A's own
+colour (app.ui.colours.A_HEX) at the same pose, the table shows A, B (the live design) and the
+change in size |B| - |A| at the current pose, the movement charts overlay A and the Movements
+tab's figures compare with A, and both download as one comparison file (JSON or CSV)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ class ComparePanel:
         gui = ctx.gui
         gui.add_markdown(
             "Keep the current design as **A**, then change springs or body: the live design "
-            "is **B**. A is drawn as an orange ghost; the table shows both at this pose."
+            "is **B**. A is drawn as a purple ghost; the table shows both at this pose."
         )
         self.h_keep = gui.add_button("Keep this design as A", icon=viser.Icon.PIN)
         self.h_keep.on_click(lambda _: ctx.apply(lambda s: s.with_a(True)))

@@ -13,12 +13,14 @@ import numpy as np
 import viser
 
 from app.core.errors import TrajectoryError
-from app.io.report import PAPER_MAXIMA_NMM, paper_figures, torques_csv
+from app.design.design import Design
+from app.io.report import PAPER_MAXIMA_NMM, evaluate_movements, paper_figures, torques_csv
 from app.io.tables import MAX_UPLOAD_BYTES
 from app.io.trajectory import parse_trajectory_csv
 from app.model.evaluate import Evaluation, evaluate
 from app.studies.movements import DURATION_S, Movement, paper_movements, with_derivatives
 from app.studies.sizing import MotorVerdict, motor_duty, motor_verdict, sample_durations
+from app.ui.colours import A_HEX
 from app.ui.panels.files import send
 from app.ui.readouts.common import NMM_PER_NM, y_axis_size
 from app.ui.readouts.movements import duty_html, movement_error_html, movement_maxima_html
@@ -118,6 +120,7 @@ class Player:
         b.on_click(lambda e: send(e, f"exoproto-{self.name}-torques.csv", self.csv_bytes()))
         self.h_plots: list[viser.GuiUplotHandle] = []
         self._series: list[tuple[dict, ...]] = []  # per chart, without design A's line
+        self._a_figures: tuple[Design, dict[str, float]] | None = None  # A's Sect. 4.3 figures
         self.ev_a: Evaluation | None = None
         for j in PLOT_JOINTS:
             series = chart_series(j)
@@ -180,10 +183,19 @@ class Player:
         self._plot_idx = np.unique(np.linspace(0, n - 1, min(n, PLOT_POINTS)).round().astype(int))
         paper = self.ctx.paper_evaluations()  # Mov 1-3, for the paper's figures
         self.h_maxima.content = movement_maxima_html(
-            self.ev, paper_figures(paper), PAPER_MAXIMA_NMM, self.name
+            self.ev, paper_figures(paper), PAPER_MAXIMA_NMM, self.name, self._figures_a(design_a)
         )
         self.h_duty.content = self.duty_html()
         self._draw_plots()
+
+    def _figures_a(self, design_a: Design | None) -> dict[str, float] | None:
+        """The figures of Sect. 4.3 over Mov 1-3 for design A (kept per A: A does not change
+        while B does), or None without an A."""
+        if design_a is None:
+            return None
+        if self._a_figures is None or self._a_figures[0] != design_a:
+            self._a_figures = (design_a, paper_figures(evaluate_movements(design_a)))
+        return self._a_figures[1]
 
     def verdict(self) -> MotorVerdict:
         """The one motor verdict (app.studies.sizing.motor_verdict) of the design over Mov 1-3
@@ -269,13 +281,13 @@ class Player:
             lines = [hold] if j in (2, 3) else [hold, bal]
             lines += [inertial, req]
             series = list(base)
-            if self.ev_a is not None:  # design A, dashed orange, before the marker
+            if self.ev_a is not None:  # design A, dashed in A's colour, before the marker
                 lines.append(self.ev_a.required[idx, j] * NMM_PER_NM)
                 series.insert(
                     -1,
                     {
                         "label": "A: the motor must give, N·mm",
-                        "stroke": "#e67700",
+                        "stroke": A_HEX,
                         "width": 1.5,
                         "dash": [6, 4],
                     },

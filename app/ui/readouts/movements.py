@@ -9,7 +9,16 @@ import numpy as np
 
 from app.model.evaluate import Evaluation
 from app.studies.sizing import motor_level
-from app.ui.readouts.common import LEVEL_COLOURS, LEVEL_WORDS, MOTOR_WORDS, NMM_PER_NM, STYLE
+from app.ui.colours import A_HEX
+from app.ui.readouts.common import (
+    LEVEL_COLOURS,
+    LEVEL_WORDS,
+    MOTOR_WORDS,
+    NMM_PER_NM,
+    STYLE,
+    num,
+)
+from app.ui.readouts.compare import MINUS, shown, size_change
 
 
 def movement_error_html(error: str | None) -> str:
@@ -22,9 +31,15 @@ def movement_error_html(error: str | None) -> str:
 
 
 def movement_maxima_html(
-    ev: Evaluation, figures: dict[str, float], paper: dict[str, float], name: str
+    ev: Evaluation,
+    figures: dict[str, float],
+    paper: dict[str, float],
+    name: str,
+    figures_a: dict[str, float] | None = None,
 ) -> str:
-    """Max |torque| of one movement per joint, and the paper's five figures over Mov 1-3."""
+    """Max |torque| of one movement per joint, and the five figures of Sect. 4.3 over Mov 1-3:
+    against the paper's, or with ``figures_a`` (design A kept) against A's, as |B| − |A| of the
+    displayed numbers and in words (:func:`app.ui.readouts.compare.size_change_words`)."""
     joints = ("R1", "R2", "R3", "R4", "R5")
     hold = np.abs(ev.holding).max(axis=0) * NMM_PER_NM
     bal = np.abs(ev.balanced).max(axis=0) * NMM_PER_NM
@@ -46,19 +61,47 @@ def movement_maxima_html(
             f"<tr><td class='l'>motion (inertial)</td>{row_i}</tr>"
             f"<tr><td class='l'>the motor must give</td>{row_r}</tr>"
         )
-    paper_rows = "".join(
-        f"<tr><td class='l'>{k}</td><td data-testid='paper-max-{k}'>{v:.0f}</td>"
-        f"<td>{paper[k]:.0f}</td>"
-        f"<td>{(v - paper[k]) / paper[k]:+.1%}</td></tr>"
-        for k, v in figures.items()
-    )
     return (
         f"{STYLE}<table class='exo-t'><tr><th class='l'>{html.escape(name)}: max |torque|, "
         f"N·mm</th>{head}</tr>"
         f"<tr><td class='l'>holding</td>{row_h}</tr>"
         f"<tr><td class='l'>motor (after springs)</td>{row_b}</tr>{motion_rows}</table>"
-        "<table class='exo-t' style='margin-top:4px'><tr><th class='l'>Over Mov 1-3</th>"
-        f"<th>model</th><th>paper (Sect. 4.3)</th><th>diff</th></tr>{paper_rows}</table>"
+        + (_against_paper(figures, paper) if figures_a is None else _against_a(figures, figures_a))
+    )
+
+
+def _against_paper(figures: dict[str, float], paper: dict[str, float]) -> str:
+    rows = "".join(
+        f"<tr><td class='l'>{k}</td><td data-testid='paper-max-{k}'>{v:.0f}</td>"
+        f"<td>{paper[k]:.0f}</td>"
+        f"<td>{(shown(v) - paper[k]) / paper[k]:+.1%}</td></tr>"
+        for k, v in figures.items()
+    )
+    return (
+        "<table class='exo-t' style='margin-top:4px' data-testid='over-movs'><tr>"
+        "<th class='l'>Over Mov 1-3</th><th>model</th><th>paper (Sect. 4.3)</th><th>diff</th>"
+        f"</tr>{rows}</table>"
+    )
+
+
+def _against_a(figures: dict[str, float], figures_a: dict[str, float]) -> str:
+    """B's figures over Mov 1-3 against A's (they are maxima of |torque|: sizes)."""
+    rows = []
+    for k, v in figures.items():
+        a = figures_a[k]
+        change, pct, _ = size_change(a, v)
+        rel = "" if pct is None else f" ({pct:+.0f}%)".replace("-", MINUS)
+        rows.append(
+            f"<tr><td class='l'>{k}</td><td data-testid='a-max-{k}'>{a:.0f}</td>"
+            f"<td data-testid='paper-max-{k}'>{v:.0f}</td>"
+            f"<td data-testid='ab-size-{k}'>{num(change)}{rel}</td></tr>"
+        )
+    return (
+        "<table class='exo-t' style='margin-top:4px' data-testid='over-movs' data-against='A'>"
+        f"<tr><th class='l'>Over Mov 1-3</th><th style='color:{A_HEX}'>A</th><th>B (live)</th>"
+        f"<th>|B| − |A|</th></tr>{''.join(rows)}</table>"
+        "<p class='exo-note'>Against design A, kept in the Compare A/B tab (forget A there to "
+        "compare with the paper's figures again); differences of the numbers shown.</p>"
     )
 
 
