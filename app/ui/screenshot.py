@@ -488,8 +488,9 @@ def _scroll_to_focus(page: Page, shot: Shot) -> None:
             "e => e.scrollIntoView({block: 'start'})"
         )
         return
-    if shot.tab == "Compare A/B":  # the table
-        page.locator('[data-testid="ab"]').first.evaluate("e => e.scrollIntoView({block: 'start'})")
+    if shot.tab == "Compare A/B":  # the headline in words, then the table
+        ab = page.locator('[data-testid="ab-headline"], [data-testid="ab"]').first
+        ab.evaluate("e => e.scrollIntoView({block: 'start'})")
         return
     if shot.tab == "Movements":  # the movement's controls at the top, then the charts
         page.get_by_text("Movement", exact=True).first.evaluate(
