@@ -115,9 +115,10 @@ def _links_and_motors(design: Design) -> list[Body]:
     for key, link, (sign, axis), length in links:
         m = getattr(design, f"{key}_kg")
         if m > 0:
-            com = [0.0, 0.0, 0.0]
-            com[axis] = sign * design.link_com_mm(key) * MM
-            out.append(Body(key, link, m, tuple(com), _bar(m, length * MM, axis)))  # type: ignore[arg-type]
+            xyz = [0.0, 0.0, 0.0]
+            xyz[axis] = sign * design.link_com_mm(key) * MM
+            com = (xyz[0], xyz[1], xyz[2])
+            out.append(Body(key, link, m, com, _bar(m, length * MM, axis)))
     motors = motor_masses_kg(design)
     placement = {
         "R2": ("exo_frame1", (R2_MOTOR_X, 0.0, 0.0), MOTOR_14, X),
@@ -125,10 +126,12 @@ def _links_and_motors(design: Design) -> list[Body]:
         "R4": ("exo_frame3", (0.0, -0.5 * MOTOR_11[1], 0.0), MOTOR_11, Y),
         "R5": ("exo_frame4", (0.0, -0.5 * MOTOR_11[1], 0.0), MOTOR_11, Y),
     }
-    for joint, (link, com, size, axis) in placement.items():
+    for joint, (motor_link, centre, size, motor_axis) in placement.items():
         m = motors[joint]
         if m > 0:
-            out.append(Body(f"{joint} motor", link, m, com, _cylinder(m, size, axis)))
+            out.append(
+                Body(f"{joint} motor", motor_link, m, centre, _cylinder(m, size, motor_axis))
+            )
     return out
 
 

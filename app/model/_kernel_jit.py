@@ -23,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import math
 from pathlib import Path
+from typing import Any
 
 import numba as nb
 import numpy as np
@@ -51,7 +52,7 @@ _C4 = -2.75573143513906633035e-07
 _C5 = 2.08757232129817482790e-09
 _C6 = -1.13596475577881948265e-11
 
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
+_JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy", "boundscheck": False}
 
 
 @nb.njit(inline="always", **_JIT)
@@ -113,7 +114,8 @@ def _build(stamp: int):
                 sj[k], cj[k] = _sincos(tj[k])
         # the parameters as a tuple of local scalars: loads from p inside the loop would have to
         # be re-done after every store (p could alias out), which stops LLVM from vectorising
-        q = to_fixed_tuple(p, N_PARAMS)
+        # an intrinsic: numba passes the typing context, which its stubs count as an argument
+        q: tuple[float, ...] = to_fixed_tuple(p, N_PARAMS)  # type: ignore[call-arg]
         out = np.empty((8, m))  # 8 rows: more store streams and LLVM stops vectorising
         for k in range(m):
             r = _pose(q, sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k], sc[6, k],
@@ -165,7 +167,7 @@ def _build(stamp: int):
 
     @nb.njit(inline="always", **_JIT)
     def candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci):
-        q = to_fixed_tuple(P[ci], N_PARAMS)
+        q: tuple[float, ...] = to_fixed_tuple(P[ci], N_PARAMS)  # type: ignore[call-arg]
         k1, k4, k5 = q[R1 + terms.K], q[R4 + terms.K], q[R5 + terms.K]
         z1, z4, z5 = q[R1 + terms.D0], q[R4 + terms.D0], q[R5 + terms.D0]
         x1, x4, x5 = q[R1 + terms.SLACK], q[R4 + terms.SLACK], q[R5 + terms.SLACK]

@@ -198,7 +198,7 @@ def evaluate(
     the paper. Returns an :class:`Evaluation` whose arrays always have a leading batch axis.
     """
     dtheta = within_limits(design, kinematics.as_batch(dtheta_rad), clip=clip)
-    motion = []
+    motion: list[np.ndarray | None] = []
     for name, values in (("velocity", velocity), ("acceleration", acceleration)):
         if values is None:
             motion.append(None)

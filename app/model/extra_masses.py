@@ -35,7 +35,7 @@ class _Lengths:
 
     link_com_mm = Design.link_com_mm
 
-    def __init__(self, design: Design, **lengths_mm: float):
+    def __init__(self, design: Design, **lengths_mm: float | None):
         self._design = design
         self.__dict__.update(lengths_mm)
 

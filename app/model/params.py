@@ -82,6 +82,7 @@ def design_values(design: Design) -> dict[str, float]:
     for joint in SPRING_JOINTS:
         if design.spring_part(joint)[0] is not None:
             _, _, d0, k = design.spring(joint)
+            assert k is not None  # a catalogue part has its own rate
             out[spring_key("d0", joint)], out[spring_key("k", joint)] = float(d0), float(k)
     return out
 

@@ -161,7 +161,8 @@ def can_slack(design: Design) -> bool:
 def spring_energy(design: Design, theta: np.ndarray) -> np.ndarray:
     """U = sum k/2 (d - d0)^2 in J, (N,). Works with complex theta (complex-step tests)."""
     theta = np.asarray(theta)
-    return sum(spring.energy_j(theta[:, spring.column]) for spring in installations(design))
+    energies = [spring.energy_j(theta[:, spring.column]) for spring in installations(design)]
+    return np.sum(energies, axis=0)
 
 
 def endpoints(design: Design, T_base_frame: np.ndarray, theta: np.ndarray) -> np.ndarray:

@@ -21,8 +21,8 @@ from app.io.trajectory import parse_trajectory_csv
 from app.model.evaluate import Evaluation, evaluate
 from app.studies.movements import DURATION_S, Movement, paper_movements, with_derivatives
 from app.studies.sizing import MotorVerdict, motor_duty, motor_verdict, sample_durations
-from app.ui.handles import set_value
 from app.ui.colours import A_HEX
+from app.ui.handles import set_value
 from app.ui.panels.files import send
 from app.ui.readouts.common import NMM_PER_NM, y_axis_size
 from app.ui.readouts.movements import duty_html, movement_error_html, movement_maxima_html
