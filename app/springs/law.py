@@ -17,6 +17,17 @@ or adjuster (cable + L0: the cable goes loose, or the coils close and the hooks 
 The angle between the spring's two arms enters through cos(arm angle) and its derivative with
 the joint angle: for R1 (the link hangs at th1 from -y, the anchor is up) cos = -sin th1; for R4
 and R5 (the link at th from +z, the anchor up) cos = cos th.
+
+Changing the law is an edit here; these places rely on its form and change with it:
+
+- app.springs.synthesis (Eqs. 42-44): the stiffness that balances a weight moment assumes this
+  geometry and F = k (d - d0);
+- app.springs.parts: a catalogue part's F = F0 + rate (d - cable - L0) is mapped onto the law as
+  an equivalent free length and stiffness (with the slack length);
+- app.studies.optimize and app.studies.objectives: the spring torque is linear in k (torque per
+  unit stiffness), so the best k of a fixed b, c, d0 is a 1-D fit of an affine residual;
+- app.studies.optimize_parts: the torque is tension x lever arm (b c dcos/dth / d), and the
+  tension affine in the cable length.
 """
 
 from __future__ import annotations
