@@ -21,8 +21,8 @@ there recompiles them instead of loading a stale kernel.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import math
-from pathlib import Path
 from typing import Any
 
 import numba as nb
@@ -85,8 +85,8 @@ _TERMS = (law.arm_r1, law.arm_hinge, law.length, law.taut, law.tension, law.torq
 for _f in _TERMS:
     register_jitable(inline="always", **_JIT)(_f)
 _pose, _tension = terms.pose, law.tension
-_SOURCES = (Path(terms.__file__), Path(law.__file__))
-STAMP = int(hashlib.sha256(b"".join(p.read_bytes() for p in _SOURCES)).hexdigest()[:15], 16)
+_SOURCES = "".join(inspect.getsource(m) for m in (terms, law))
+STAMP = int(hashlib.sha256(_SOURCES.encode()).hexdigest()[:15], 16)
 
 _BLOCK = 1024  # rows per parallel task
 # Pose table rows: the sines and cosines of th1..th5, in the argument order of terms.pose
