@@ -1,9 +1,9 @@
-"""Benchmark of the analytical model core (issues 2 and 12). A script, not a timed test.
+"""Benchmark of the analytical model core. A script, not a timed test.
 
 Prints, in one run, with the machine (CPU, cores, load) first:
 1. poses/s of the torques (holding + springs) on one million random poses, float64, by the
    compiled kernel (numba, what ``evaluate`` uses when installed) and by the numpy path
-   (``model.torques_numpy``, the reference), and of ``evaluate`` itself;
+   (``app.model.torques.torques_numpy``), and of ``evaluate`` itself;
 2. poses/s of a per-pose loop of an independent reference, measured on a subset and
    extrapolated: Pinocchio's computeGeneralizedGravity on the exoskeleton URDF when there is one
    (``app.export.urdf.write_urdf_folder`` or the committed ``urdf/exoskeleton_mannequin.urdf``),
@@ -53,9 +53,9 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from app import Design, evaluate  # noqa: E402
-from app.model import evaluate as model  # noqa: E402
 from app.model import kernel, springs, statics  # noqa: E402
 from app.model import params as model_params  # noqa: E402
+from app.model.torques import torques_numpy  # noqa: E402
 from app.studies.movements import paper_movements  # noqa: E402
 from app.studies.workspace import sample_increments  # noqa: E402
 
@@ -339,9 +339,9 @@ def main(argv: list[str] | None = None) -> None:
 
     # 1. the two paths, the whole batch at once, and evaluate itself (the compiled path)
     rates = {}
-    paths = [("numpy path (model.torques_numpy)", model.torques_numpy)]
+    paths = [("numpy route (torques_numpy)", torques_numpy)]
     if kernel.fast_available():
-        paths.insert(0, ("compiled kernel (model.torques)", model.torques))
+        paths.insert(0, ("compiled route (kernel.torques)", kernel.torques))
     for label, fn in paths:
         fn(design, dtheta[:60_000], theta0)  # warm-up: threads, caches, compiled code
         times = run_times(lambda fn=fn: fn(design, dtheta, theta0), args.repeats)
