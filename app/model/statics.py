@@ -19,7 +19,13 @@ from app.model import terms
 from app.model.extra_masses import moments_row
 from app.model.params import params
 
-__all__ = ["bodies_holding", "holding_from_sincos", "holding_torques", "potential_energy"]
+__all__ = [
+    "bodies_holding",
+    "bodies_potential",
+    "holding_from_sincos",
+    "holding_torques",
+    "potential_energy",
+]
 
 
 def holding_from_sincos(q, s: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -56,6 +62,17 @@ def bodies_holding(
     """Holding torques (N*m, (N, 6)) of ``body_list`` alone (with ``arm``: plus the arm's two
     masses) from sin/cos of the absolute angles (N, 6)."""
     return holding_from_sincos(bodies_parameters(design, body_list, arm), s, c)
+
+
+def bodies_potential(design: Design, body_list: list[Body], theta: np.ndarray) -> np.ndarray:
+    """The gravitational potential (J, (N,), up to a constant) of ``body_list`` alone at
+    absolute angles ``theta`` (N, 6): :func:`app.model.terms.device_potential`, whose gradient
+    is :func:`bodies_holding`."""
+    q = bodies_parameters(design, body_list, arm=False)
+    s, c = np.sin(theta), np.cos(theta)
+    sc = [x[:, j] for j in range(1, 6) for x in (s, c)]
+    block = [q[terms.DEVICE + i] for i in range(terms.N_DEVICE)]
+    return np.asarray(terms.device_potential(*block, *sc)) + 0.0 * theta[:, 0]
 
 
 def potential_energy(design: Design, theta: np.ndarray) -> np.ndarray:

@@ -78,6 +78,19 @@ def device_holding(
     )
 
 
+def device_potential(
+    x_c1, x_s1, p2y, p2z, kx, ky, kz, ux, uy, uz, fx, fy, fz,
+    s1, c1, s2, c2, s3, c3, s4, c4, s5, c5,
+):  # fmt: skip
+    """The gravitational potential (J, up to a constant) of the device's bodies and payload
+    from their first moments times g (the DEVICE block): V = g sum m z, of which
+    :func:`device_holding` is the gradient (tests/test_statics.py checks the two agree)."""
+    wx = kx + c4 * ux + s4 * uz + c5 * fx + s5 * fz
+    wy = ky + uy + fy
+    wz = kz - s4 * ux + c4 * uz - s5 * fx + c5 * fz
+    return x_c1 * s1 + x_s1 * c1 + s2 * p2y + c2 * p2z + s2 * s3 * wx + s2 * c3 * wy + c2 * wz
+
+
 def spring(q, block, cos_arm, dcos):
     """(torque N*m, length m) of the spring whose numbers start at ``q[block]``."""
     d = law.length(q[block + B2C2], q[block + TWO_BC], cos_arm)

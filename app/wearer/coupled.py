@@ -1,0 +1,364 @@
+"""The worn device as one system: the device's joints at their static equilibrium against the
+wearer's arm through elastic cuffs. SI inside (m, rad, N, N*m); mm, N*mm, kPa at the edges.
+
+The wearer holds a posture: the arm's orientation and elbow flexion of the slider pose (the
+device aligned with it, as the rigid reading has it) and the wearer's own glenohumeral centre G
+(app.wearer.shoulder: it moves with the scapulohumeral rhythm, fitted as ``fitted``). The device
+is free where nothing drives it and settles where the generalised forces balance:
+
+    dV_dev/dth - tau_spring + dU_cuffs/dth - tau_motor = 0      at every free joint
+
+V_dev the gravity of the device's own links, motors and spring parts (not the arm, not the
+payload: both are the wearer's); tau_spring the springs' torques (app.model); U_cuffs the cuffs'
+elastic energy; tau_motor what the motors deliver. **What the motors do is said here and only
+here**: with ``motors="on"`` each motor at R2..R5 delivers the model's balanced torque at the
+posture (the gravity compensation of app.model, holding - spring, for the pose the device is
+worn in), held constant while the device settles; with ``motors="off"`` it delivers nothing
+(springs only). Every joint is free in both and finds its angle: the equilibrium is the minimum
+of the total potential E = V_dev + U_springs + U_cuffs - tau_motor . th (the motors' constant
+torque does work like a weight), found by Newton's method from the aligned pose.
+R0 and R1 carry no motor: they are free in both. A joint that reaches its Table 2 stop stays
+there and the stop carries the rest of its torque (``at_stop``, ``stop_torque_nm``).
+
+Each cuff is a compliant connection between a point of the wearer's segment and the matching
+point of the device's: three zero-length springs, at the cuff's centre on the segment's axis
+(stiffness k/2) and at two points +/- rho across it along the joint axis (k/4 each), so that the
+cuff resists translation with k (Schiebl et al., Sensors 25:4605, 2025: 2.1-4.5 N/mm) and
+rotation about the limb's long axis with k rho^2 / 2; rho is chosen so that this equals the
+measured torsional stiffness (about 0.03 N*m/deg, the same source). A zero-length spring is what
+an engine's tendon with rest length 0 is, so an engine can settle the same system (tests).
+
+Out come the device's angles, the misalignment |G - S|, each cuff's force on the device (world
+frame) and its point, the cuffs' pressures, and the moments the wearer's muscles supply about G
+and at the elbow: the negative of the moments of every external force on the arm (gravity on the
+segments and the payload, the cuffs' forces on the arm). Where a joint's torque has no motor to
+take it (R1's spring, the device's weight), it goes through the cuffs into the arm and so into
+these moments; the base's reactions go into the harness. Unassisted: no cuff forces.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.core.errors import InputError
+from app.core.units import MM, G
+from app.design import bodies
+from app.design.design import Design
+from app.design.kinematics import as_batch, forward, theta_rad
+from app.model import springs as model_springs
+from app.model import statics
+from app.model.torques import torques_numpy
+from app.wearer import shoulder
+from app.wearer.cuffs import Cuffs
+
+MOTORS = ("off", "on")
+COUPLINGS = ("elastic", "rigid")  # elastic: this module; rigid: app.wearer.moments' mapping
+TORSION_NM_PER_DEG = 0.03  # Schiebl et al. 2025, upper-arm cuff about the arm's long axis
+STEP_RAD = 1e-6  # central differences of the generalised forces (their Jacobian)
+TOL_NM = 1e-6  # converged: every free joint's net torque below this, N*m (1e-3 N*mm)
+MAX_ITER = 60
+STOP_GAP_RAD = 1e-4  # a joint this close to its stop and pressed against it rests on it
+_COMPLEX_STEP = 1e-30
+_N_POINTS = 6  # three per cuff: centre, +rho, -rho
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """The worn device at rest, N poses. Angles rad; lengths m; forces N; moments N*m.
+
+    dtheta_wearer (N, 6): the posture's pose (the sliders); dtheta (N, 6): the device's angles
+    at equilibrium; free (6,) bool: the joints that found their angle; at_stop (N, 6) bool and
+    stop_torque_nm (N, 6): joints held by a Table 2 stop and the torque the stop carries;
+    centre_m (N, 3): the wearer's glenohumeral centre G; misalignment_m (N, 3): G - S;
+    cuff_force_n (N, 2, 3): each cuff's force on the device (upper arm, forearm), world frame;
+    cuff_point_m (N, 2, 3): its point (the cuff's centre on the device); cuff_couple_nm
+    (N, 2, 3): the couple it adds about that point (the torsion springs); shoulder_nm (N, 3)
+    and elbow_nm (N,): what the wearer's muscles supply about G (on the arm) and at the elbow
+    (flexor +); residual_nm (N,): the largest free joint's net torque left; iterations."""
+
+    motors: str
+    dtheta_wearer: np.ndarray
+    dtheta: np.ndarray
+    free: np.ndarray
+    at_stop: np.ndarray
+    stop_torque_nm: np.ndarray
+    centre_m: np.ndarray
+    misalignment_m: np.ndarray
+    cuff_force_n: np.ndarray
+    cuff_point_m: np.ndarray
+    cuff_couple_nm: np.ndarray
+    shoulder_nm: np.ndarray
+    elbow_nm: np.ndarray
+    residual_nm: np.ndarray
+    iterations: int
+
+    @property
+    def misalignment_mm(self) -> np.ndarray:
+        return np.linalg.norm(self.misalignment_m, axis=1) / MM
+
+    def pressure_kpa(self, cuffs: Cuffs) -> np.ndarray:
+        """(N, 2) each cuff's |force| over its contact area, kPa (upper arm, forearm)."""
+        area = np.asarray(cuffs.areas_mm2())
+        return np.linalg.norm(self.cuff_force_n, axis=2) / area * 1e3
+
+    def stops(self) -> list[str]:
+        """One line per joint held by a stop, with the share of poses."""
+        n = max(len(self.at_stop), 1)
+        out = []
+        for j in range(6):
+            k = int(self.at_stop[:, j].sum())
+            if k:
+                out.append(f"R{j} at its Table 2 stop in {k} of {n} poses ({100 * k / n:.0f}%)")
+        return out
+
+
+@dataclass(frozen=True)
+class _Arm:
+    """The wearer's side of a posture: the six spring points on the arm (N, 6, 3), the
+    upper-arm frame (origin G, axes) and the forearm's, the loads on the arm."""
+
+    points: np.ndarray
+    centre: np.ndarray
+    elbow: np.ndarray
+    flex_axis: np.ndarray
+    loads: list[tuple[np.ndarray, float]]  # (point (N, 3), mass kg): segments and payload
+
+
+def _stiffness(cuffs: Cuffs, torsion_nm_per_deg: float) -> tuple[np.ndarray, float]:
+    """Spring stiffness of the six points (N/m) and the rim's radius rho (m)."""
+    k = cuffs.stiffness_n_per_mm * 1e3
+    rho = math.sqrt(2.0 * torsion_nm_per_deg * 180.0 / math.pi / k)
+    per = np.array([0.5 * k, 0.25 * k, 0.25 * k])
+    return np.concatenate([per, per]), rho
+
+
+def _points(design: Design, theta, origin, cuffs: Cuffs, rho: float, kin=None) -> np.ndarray:
+    """The six cuff points (N, 6, 3) of a chain at ``theta`` whose shoulder centre is ``origin``
+    (the device's S, or the wearer's G; None: the chain's own S): centre and +/- rho along the
+    joint axis y3. ``kin``: the chain's kinematics at ``theta`` if already known."""
+    kin = forward(design, theta) if kin is None else kin
+    origin = kin.S if origin is None else origin
+    y3 = kin.T_base_frame[:, 3, :3, 1]
+    u4 = (kin.elbow - kin.S) / (design.l4 * MM)
+    u5 = (kin.com_forearm - kin.elbow) / (design.a5 * MM)
+    up, fore = (x * MM for x in cuffs.positions_mm(design))
+    c_u = origin + up * u4
+    c_f = origin + design.l4 * MM * u4 + fore * u5
+    rim = rho * y3
+    return np.stack([c_u, c_u + rim, c_u - rim, c_f, c_f + rim, c_f - rim], axis=1)
+
+
+def _arm(design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float, fitted: str) -> _Arm:
+    kin = forward(design, theta)
+    centre = shoulder.centre_m(design, theta, fitted)
+    shift = centre - kin.S
+    y3 = kin.T_base_frame[:, 3, :3, 1]
+    loads = [(kin.com_arm + shift, design.m1), (kin.com_forearm + shift, design.m2)]
+    if design.payload_kg > 0:  # the tool in the hand: where the model puts it, moved with G
+        loads.append((kin.Q + shift, design.payload_kg))
+    return _Arm(
+        _points(design, theta, centre, cuffs, rho), centre, kin.elbow + shift, -y3, loads
+    )
+
+
+def _device_bodies(design: Design) -> list[bodies.Body]:
+    return [b for b in bodies.device_bodies(design) if b.name != "payload"]
+
+
+def _cuff_energy(design, theta, arm_points, k, cuffs, rho) -> np.ndarray:
+    """U = sum k_j / 2 |P_dev,j - P_arm,j|^2, J, (N,); complex ``theta`` passes through."""
+    d = _points(design, theta, None, cuffs, rho) - arm_points
+    return 0.5 * np.einsum("j,nj->n", k, np.sum(d * d, axis=-1))
+
+
+def _forces(design, theta, arm, k, cuffs, rho, tau_motor, device) -> np.ndarray:
+    """Net generalised force on the device (N, 6), N*m, holding convention: dE/dth (zero at
+    equilibrium for the joints off their stops); ``tau_motor`` (N, 6) the motors' torque."""
+    n = theta.shape[0]
+    s, c = np.sin(theta), np.cos(theta)
+    out = statics.bodies_holding(design, device, s, c) if device else np.zeros((n, 6))
+    out[:, model_springs.SPRING_COLUMNS] -= model_springs.torques_from_sincos(design, s, c)
+    # dU_cuffs/dth by complex step: all six directions in one batch
+    pert = np.repeat(theta.astype(complex)[None], 6, axis=0)
+    for j in range(6):
+        pert[j, :, j] += 1j * _COMPLEX_STEP
+    pts = np.broadcast_to(arm.points, (6, *arm.points.shape)).reshape(6 * n, _N_POINTS, 3)
+    u = _cuff_energy(design, pert.reshape(6 * n, 6), pts, k, cuffs, rho).reshape(6, n)
+    out += (u.imag / _COMPLEX_STEP).T
+    return out - tau_motor
+
+
+def _energy(design, theta, arm, k, cuffs, rho, tau_motor, device) -> np.ndarray:
+    """E = V_dev + U_springs + U_cuffs - tau_motor . th, J, (N,) (up to a constant)."""
+    e = model_springs.spring_energy(design, theta) - np.sum(tau_motor * theta, axis=1)
+    if device:
+        e = e + statics.bodies_potential(design, device, theta)
+    return e + _cuff_energy(design, theta, arm.points, k, cuffs, rho)
+
+
+def equilibrium(
+    design: Design,
+    dtheta_rad,
+    motors: str = "off",
+    cuffs: Cuffs | None = None,
+    fitted: str = "initial",
+    torsion_nm_per_deg: float = TORSION_NM_PER_DEG,
+) -> Equilibrium:
+    """The device at rest on the wearer holding the posture of increments ``dtheta_rad``
+    ((6,) or (N, 6) rad, within Table 2), ``motors`` 'off' or 'on' (see the module), the cuffs
+    ``cuffs`` (default Cuffs()), the shoulder fitted as ``fitted``. Newton's method from the
+    aligned pose, with damping, each joint kept within its Table 2 range."""
+    if motors not in MOTORS:
+        raise InputError("motors", motors, f"one of {', '.join(repr(m) for m in MOTORS)}")
+    if not (isinstance(torsion_nm_per_deg, int | float) and torsion_nm_per_deg > 0):
+        raise InputError("torsion_nm_per_deg", torsion_nm_per_deg, "a stiffness > 0 N*m/deg")
+    cuffs = Cuffs() if cuffs is None else cuffs
+    from app.model.evaluate import within_limits
+
+    dth_w = within_limits(design, as_batch(dtheta_rad))
+    th_w = theta_rad(design, dth_w)
+    th0 = np.radians(np.asarray(design.theta0_deg))
+    lo, hi = th0 + np.radians(design.dtheta_min_deg), th0 + np.radians(design.dtheta_max_deg)
+    k, rho = _stiffness(cuffs, torsion_nm_per_deg)
+    arm = _arm(design, th_w, cuffs, rho, fitted)
+    device = _device_bodies(design)
+    free = np.ones(6, dtype=bool)  # every joint finds its angle
+    tau_m = np.zeros_like(th_w)
+    if motors == "on":
+        tau_m[:, 2:6] = torques_numpy(design, dth_w, th0)[2][:, 2:6]
+    th = th_w.copy()
+    args = (k, cuffs, rho)
+    it = 0
+    f = _forces(design, th, arm, *args, tau_m, device)
+    for it in range(1, MAX_ITER + 1):  # noqa: B007 (the count is reported)
+        at_lo, at_hi = _held(f, th, lo, hi)
+        th = np.where(at_lo, lo, np.where(at_hi, hi, th))  # a pressed joint sits on its stop
+        if np.any(at_lo | at_hi):
+            f = _forces(design, th, arm, *args, tau_m, device)
+        r = _projected(f, th, lo, hi)
+        todo = np.flatnonzero(np.abs(r).max(axis=1) >= TOL_NM)
+        if not len(todo):
+            break
+        sub, tm = _subset(arm, todo), tau_m[todo]
+        t, ft, rt = th[todo], f[todo], r[todo]
+        step = _newton_step(design, t, sub, *args, tm, device, ft, rt)
+        e0 = _energy(design, t, sub, *args, tm, device)
+        alpha = np.ones(len(todo))
+        pending = np.arange(len(todo))
+        for _ in range(40):  # Armijo backtracking on the energy along the path kept in range
+            trial = np.clip(t[pending] + alpha[pending, None] * step[pending], lo, hi)
+            e = _energy(design, trial, _subset(sub, pending), *args, tm[pending], device)
+            gain = np.sum(ft[pending] * (trial - t[pending]), axis=1)
+            ok = e <= e0[pending] + 1e-4 * gain
+            t[pending[ok]] = trial[ok]
+            pending = pending[~ok]
+            if not len(pending):
+                break
+            alpha[pending] *= 0.5
+        th[todo] = t
+        f[todo] = _forces(design, t, sub, *args, tm, device)
+    at_lo, at_hi = _held(f, th, lo, hi)
+    at_stop = at_lo | at_hi
+    residual = np.abs(np.where(at_stop, 0.0, f)).max(axis=1)
+    if residual.max() > 1e2 * TOL_NM:
+        raise RuntimeError(f"no equilibrium found: {residual.max():.3g} N*m left after {it} steps")
+    return _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho,
+                   residual, it)  # fmt: skip
+
+
+def _held(f: np.ndarray, th: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """(held at the lower stop, at the upper stop): joints within STOP_GAP_RAD of a stop whose
+    net torque presses them against it."""
+    return (th - lo < STOP_GAP_RAD) & (f > 0), (hi - th < STOP_GAP_RAD) & (f < 0)
+
+
+def _projected(f: np.ndarray, th: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The net torques with those of joints pressed against their stop set to 0."""
+    at_lo, at_hi = _held(f, th, lo, hi)
+    return np.where(at_lo | at_hi, 0.0, f)
+
+
+def _subset(arm: _Arm, idx: np.ndarray) -> _Arm:
+    return _Arm(arm.points[idx], arm.centre[idx], arm.elbow[idx], arm.flex_axis[idx],
+                [(p[idx], m) for p, m in arm.loads])  # fmt: skip
+
+
+def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r) -> np.ndarray:
+    """Newton's step on the joints not held by a stop, from the Hessian of E (central
+    differences of the forces, all twelve shifts in one batch), shifted to be positive definite
+    where the energy is not convex there (so that the step goes downhill)."""
+    n = len(th)
+    shifts = np.concatenate([np.eye(6), -np.eye(6)]) * STEP_RAD
+    big = (th[None] + shifts[:, None, :]).reshape(12 * n, 6)
+    rep = np.broadcast_to(np.arange(n), (12, n)).reshape(-1)
+    fb = _forces(design, big, _subset(arm, rep), k, cuffs, rho, tau_motor[rep], device)
+    fb = fb.reshape(12, n, 6)
+    hess = np.transpose((fb[:6] - fb[6:]) / (2 * STEP_RAD), (1, 2, 0))  # (n, 6, 6)
+    hess = 0.5 * (hess + np.swapaxes(hess, 1, 2))
+    active = ~((r == 0.0) & (f != 0.0))
+    mask = active[:, :, None] & active[:, None, :]
+    a = np.where(mask, hess, 0.0) + np.where(active, 0.0, 1.0)[:, :, None] * np.eye(6)
+    low = np.linalg.eigvalsh(a)[:, 0]
+    scale = np.abs(a).max(axis=(1, 2))
+    shift = np.where(low < 1e-6 * scale, 1e-3 * scale - low, 0.0)
+    return np.linalg.solve(a + shift[:, None, None] * np.eye(6), -r[..., None])[..., 0]
+
+
+def _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho, residual, it):
+    kin = forward(design, th)
+    p_dev = _points(design, th, kin.S, cuffs, rho)
+    f_dev = -k[None, :, None] * (p_dev - arm.points)  # on the device, per spring point
+    f_arm = -f_dev
+    n = len(th)
+    cuff_force = f_dev.reshape(n, 2, 3, 3).sum(axis=2)
+    centres = p_dev[:, [0, 3]]
+    arms = p_dev.reshape(n, 2, 3, 3) - centres[:, :, None, :]
+    couple = np.cross(arms, f_dev.reshape(n, 2, 3, 3)).sum(axis=2)
+    shoulder_m, elbow_m = wearer_moments(design, arm, f_arm)
+    return Equilibrium(
+        motors=motors,
+        dtheta_wearer=dth_w,
+        dtheta=th - th0,
+        free=free,
+        at_stop=at_stop,
+        stop_torque_nm=np.where(at_stop, f, 0.0),
+        centre_m=arm.centre,
+        misalignment_m=arm.centre - kin.S,
+        cuff_force_n=cuff_force,
+        cuff_point_m=centres,
+        cuff_couple_nm=couple,
+        shoulder_nm=shoulder_m,
+        elbow_nm=elbow_m,
+        residual_nm=residual,
+        iterations=it,
+    )
+
+
+def wearer_moments(design: Design, arm: _Arm, f_arm: np.ndarray | None):
+    """(shoulder (N, 3), elbow (N,)) N*m the muscles supply: minus the moments about G of
+    gravity on the arm's segments and payload and of the cuffs' forces ``f_arm`` (N, 6, 3) on
+    the arm's points (None: no device); the elbow's about the flexion axis, forearm side."""
+    gravity = np.array([0.0, 0.0, -G])
+    m_sh = np.zeros_like(arm.centre)
+    m_el = np.zeros_like(arm.centre)
+    for i, (point, mass) in enumerate(arm.loads):
+        torque = np.cross(point - arm.centre, mass * gravity)
+        m_sh += torque
+        if i > 0:  # the forearm and the payload
+            m_el += np.cross(point - arm.elbow, mass * gravity)
+    if f_arm is not None:
+        m_sh += np.cross(arm.points - arm.centre[:, None], f_arm).sum(axis=1)
+        m_el += np.cross(arm.points[:, 3:] - arm.elbow[:, None], f_arm[:, 3:]).sum(axis=1)
+    return -m_sh, -np.einsum("ni,ni->n", m_el, arm.flex_axis)
+
+
+def unassisted(design: Design, dtheta_rad, fitted: str = "initial"):
+    """(shoulder (N, 3), elbow (N,)) N*m the muscles supply with no device, about G."""
+    from app.model.evaluate import within_limits
+
+    th = theta_rad(design, within_limits(design, as_batch(dtheta_rad)))
+    k, rho = _stiffness(Cuffs(), TORSION_NM_PER_DEG)
+    return wearer_moments(design, _arm(design, th, Cuffs(), rho, fitted), None)
