@@ -52,7 +52,7 @@ def compiled(design, dq, v, a, gravity=False):
     if kernel._mode() == "numpy" or not kernel._numba_installed():
         pytest.skip("numba not installed or refused: the numpy route only")
     assert rnea._jit() is not None, rnea.backend()
-    return rnea._compiled(design, dq, v, a, gravity)
+    return rnea._compiled(design, dq, v, a, gravity, any_size=True)
 
 
 ROUTES = {"numpy": rnea.inverse_dynamics_numpy, "compiled": compiled}

@@ -289,13 +289,16 @@ def test_a_study_with_catalogue_parts_and_link_masses_equals_evaluate(monkeypatc
     assert _cells_equal_evaluate(design, axes, monkeypatch, force_numpy=True) == 12
 
 
-def test_the_two_mass_packing_is_zero_and_changes_no_bit_of_the_paper():
-    from app.model import kernel
+def test_the_device_block_is_zero_for_the_paper_and_not_for_a_real_device():
+    from app.model import params, terms
 
-    P = kernel.params(Design.paper())
-    assert P.shape == (kernel.N_PARAMS,) and not np.any(P[kernel.N_TWO_MASS :])
-    real = kernel.params(_real_device())
-    assert np.all(np.isfinite(real)) and np.any(real[kernel.N_TWO_MASS :])
+    device = slice(terms.DEVICE, terms.DEVICE + terms.N_DEVICE)
+    P = params.params(Design.paper())
+    assert P.shape == (terms.N_PARAMS,) and not np.any(P[device])
+    real = params.params(_real_device())
+    slack = [b + terms.SLACK for b in terms.SPRING_BLOCKS]  # -inf: idealised springs
+    assert np.all(np.isneginf(real[slack])) and np.all(np.isfinite(np.delete(real, slack)))
+    assert np.any(real[device])
 
 
 def test_spring_realisability_over_the_range_equals_each_designs_own_spring_check():

@@ -434,12 +434,14 @@ def backend() -> str:
     return _STATE["why"]
 
 
-def _compiled(design, dtheta, velocity, acceleration, gravity) -> np.ndarray | None:
+def _compiled(design, dtheta, velocity, acceleration, gravity, any_size=False) -> np.ndarray | None:
     """The compiled route's answer, or None where numpy should run: numba missing or refused,
     or a batch smaller than app.model.kernel's LOAD_MIN_ROWS (the kernel's rule: loading numba
-    costs about a second once a process; EXOPROTO_KERNEL=numba compiles any batch)."""
+    costs about a second once a process; EXOPROTO_KERNEL=numba or ``any_size`` compiles any
+    batch)."""
     n = dtheta.shape[0]
-    if not kernel.numba_allowed() or (kernel._mode() == "auto" and n < kernel.LOAD_MIN_ROWS):
+    small = kernel._mode() == "auto" and n < kernel.LOAD_MIN_ROWS and not any_size
+    if not kernel.numba_allowed() or small:
         return None
     jit = _jit()
     if jit is None:
