@@ -145,12 +145,29 @@ def test_the_equilibrium_is_the_minimum_of_the_total_potential(name, motors):
         on_stop = (np.abs(th[0] - lo) < 1e-9) | (np.abs(th[0] - hi) < 1e-9)
         assert np.abs(jac(th[0])[~on_stop]).max() < 1e-5, res.message
         assert on_stop.tolist() == eq.at_stop[i].tolist()
-        ours = coupled._points(design, np.radians(design.theta0_deg) + eq.dtheta[i : i + 1],
-                               None, cuffs, coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)[1])  # fmt: skip
+        rho = coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)[1]
+        th_i = np.radians(design.theta0_deg) + eq.dtheta[i : i + 1]
+        ours = coupled._points_jacobian(design, th_i, cuffs, rho, np.zeros((1, 3)))[0]
         assert np.abs(ours - p_dev).max() <= POS_TOL_M
         scale = np.linalg.norm(m_sh[0])
         assert np.linalg.norm(eq.shoulder_nm[i] - m_sh[0]) <= MOMENT_TOL * scale
         assert abs(eq.elbow_nm[i] - m_el[0]) <= MOMENT_TOL * max(abs(m_el[0]), 0.05)
+
+
+def test_the_closed_form_points_and_their_jacobian_follow_the_printed_chain():
+    """coupled's closed-form chain against the printed A matrices (helpers), and its Jacobian
+    against complex-step derivatives of those points."""
+    design = DESIGNS["realistic + 1 kg"]
+    cuffs, rho = Cuffs(upper_arm_mm=120.0), 0.02
+    th = np.radians(design.theta0_deg) + sample_increments(design, 40, all_joints=True, seed=3)
+    pts, jac = coupled._points_jacobian(design, th, cuffs, rho)
+    assert np.abs(pts - _cuff_points(design, th, None, cuffs, rho)).max() < 1e-15
+    for j in range(6):
+        h = 1e-30
+        pert = th.astype(complex)
+        pert[:, j] += 1j * h
+        want = _cuff_points(design, pert, None, cuffs, rho).imag / h
+        assert np.abs(jac[..., j] - want).max() < 1e-14, j
 
 
 def test_the_device_moves_and_loads_the_cuffs():

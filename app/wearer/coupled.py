@@ -61,7 +61,6 @@ STEP_RAD = 1e-6  # central differences of the generalised forces (their Jacobian
 TOL_NM = 1e-6  # converged: every free joint's net torque below this, N*m (1e-3 N*mm)
 MAX_ITER = 60
 STOP_GAP_RAD = 1e-4  # a joint this close to its stop and pressed against it rests on it
-_COMPLEX_STEP = 1e-30
 _N_POINTS = 6  # three per cuff: centre, +rho, -rho
 
 
@@ -135,20 +134,57 @@ def _stiffness(cuffs: Cuffs, torsion_nm_per_deg: float) -> tuple[np.ndarray, flo
     return np.concatenate([per, per]), rho
 
 
-def _points(design: Design, theta, origin, cuffs: Cuffs, rho: float, kin=None) -> np.ndarray:
-    """The six cuff points (N, 6, 3) of a chain at ``theta`` whose shoulder centre is ``origin``
-    (the device's S, or the wearer's G; None: the chain's own S): centre and +/- rho along the
-    joint axis y3. ``kin``: the chain's kinematics at ``theta`` if already known."""
-    kin = forward(design, theta) if kin is None else kin
-    origin = kin.S if origin is None else origin
-    y3 = kin.T_base_frame[:, 3, :3, 1]
-    u4 = (kin.elbow - kin.S) / (design.l4 * MM)
-    u5 = (kin.com_forearm - kin.elbow) / (design.a5 * MM)
+def _rot(axis: int, t: np.ndarray) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    o, z = np.ones_like(t), np.zeros_like(t)
+    rows = {
+        0: (o, z, z, z, c, -s, z, s, c),
+        1: (c, z, s, z, o, z, -s, z, c),
+        2: (c, -s, z, s, c, z, z, z, o),
+    }[axis]
+    return np.stack(rows, axis=-1).reshape(t.shape + (3, 3))
+
+
+def _points_jacobian(design: Design, theta, cuffs: Cuffs, rho: float, shift=None):
+    """The six cuff points (N, 6, 3) of the chain at ``theta`` and their Jacobian (N, 6, 3, 6)
+    (d point / d th_i), m and m/rad. The chain in closed form (the A matrices of Sect. 4.1
+    multiplied out; tests/test_coupled.py checks it against them): S = Rz(th0) (r1, -l1 c1,
+    -l1 s1), the upper arm R3 Ry(th4) with R3 = Rz(th0) Rx(th2) Rz(th3), the forearm R3 Ry(th5)
+    from the elbow (the parallelogram keeps its angle when th4 turns). ``shift`` (N, 3): the
+    points moved by it (the wearer's centre G in place of S), Jacobian then unused."""
+    l1, r1, l4 = design.l1 * MM, design.r1 * MM, design.l4 * MM
     up, fore = (x * MM for x in cuffs.positions_mm(design))
-    c_u = origin + up * u4
-    c_f = origin + design.l4 * MM * u4 + fore * u5
+    t = theta
+    rz0 = _rot(2, t[:, 0])
+    rzx = rz0 @ _rot(0, t[:, 2])
+    r3 = rzx @ _rot(2, t[:, 3])
+    c1, s1 = np.cos(t[:, 1]), np.sin(t[:, 1])
+    S = np.einsum("nij,nj->ni", rz0, np.stack([np.full_like(c1, r1), -l1 * c1, -l1 * s1], -1))
+    if shift is not None:
+        S = S + shift
+    y3 = r3[:, :, 1]
+    z = np.zeros_like(c1)
+    u4 = np.einsum("nij,nj->ni", r3, np.stack([np.sin(t[:, 4]), z, np.cos(t[:, 4])], -1))
+    u5 = np.einsum("nij,nj->ni", r3, np.stack([np.sin(t[:, 5]), z, np.cos(t[:, 5])], -1))
+    elbow = S + l4 * u4
+    c_u, c_f = S + up * u4, elbow + fore * u5
     rim = rho * y3
-    return np.stack([c_u, c_u + rim, c_u - rim, c_f, c_f + rim, c_f - rim], axis=1)
+    pts = np.stack([c_u, c_u + rim, c_u - rim, c_f, c_f + rim, c_f - rim], axis=1)
+    if shift is not None:
+        return pts, None
+    ez = np.array([0.0, 0.0, 1.0])
+    a2, a3 = rz0[:, :, 0], rzx[:, :, 2]  # the R2 and R3 axes; R4's and R5's are y3
+    from_s = pts - S[:, None]
+    jac = np.zeros(pts.shape + (6,))
+    jac[..., 0] = np.cross(ez, pts)  # Rz(th0) turns everything about the vertical
+    ds1 = np.einsum("nij,nj->ni", rz0, np.stack([z, l1 * s1, -l1 * c1], -1))
+    jac[..., 1] = ds1[:, None]  # th1 moves S only (the scapular parallelogram)
+    jac[..., 2] = np.cross(a2[:, None], from_s)
+    jac[..., 3] = np.cross(a3[:, None], from_s)
+    jac[:, :3, :, 4] = np.cross(y3[:, None], from_s[:, :3])
+    jac[:, 3:, :, 4] = np.cross(y3, elbow - S)[:, None]  # th4 carries the elbow, not the angle
+    jac[:, 3:, :, 5] = np.cross(y3[:, None], pts[:, 3:] - elbow[:, None])
+    return pts, jac
 
 
 def _arm(design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float, fitted: str) -> _Arm:
@@ -159,9 +195,8 @@ def _arm(design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float, fitted: st
     loads = [(kin.com_arm + shift, design.m1), (kin.com_forearm + shift, design.m2)]
     if design.payload_kg > 0:  # the tool in the hand: where the model puts it, moved with G
         loads.append((kin.Q + shift, design.payload_kg))
-    return _Arm(
-        _points(design, theta, centre, cuffs, rho), centre, kin.elbow + shift, -y3, loads
-    )
+    points = _points_jacobian(design, theta, cuffs, rho, shift)[0]
+    return _Arm(points, centre, kin.elbow + shift, -y3, loads)
 
 
 def _device_bodies(design: Design) -> list[bodies.Body]:
@@ -169,8 +204,8 @@ def _device_bodies(design: Design) -> list[bodies.Body]:
 
 
 def _cuff_energy(design, theta, arm_points, k, cuffs, rho) -> np.ndarray:
-    """U = sum k_j / 2 |P_dev,j - P_arm,j|^2, J, (N,); complex ``theta`` passes through."""
-    d = _points(design, theta, None, cuffs, rho) - arm_points
+    """U = sum k_j / 2 |P_dev,j - P_arm,j|^2, J, (N,)."""
+    d = _points_jacobian(design, theta, cuffs, rho, np.zeros((len(theta), 3)))[0] - arm_points
     return 0.5 * np.einsum("j,nj->n", k, np.sum(d * d, axis=-1))
 
 
@@ -181,13 +216,8 @@ def _forces(design, theta, arm, k, cuffs, rho, tau_motor, device) -> np.ndarray:
     s, c = np.sin(theta), np.cos(theta)
     out = statics.bodies_holding(design, device, s, c) if device else np.zeros((n, 6))
     out[:, model_springs.SPRING_COLUMNS] -= model_springs.torques_from_sincos(design, s, c)
-    # dU_cuffs/dth by complex step: all six directions in one batch
-    pert = np.repeat(theta.astype(complex)[None], 6, axis=0)
-    for j in range(6):
-        pert[j, :, j] += 1j * _COMPLEX_STEP
-    pts = np.broadcast_to(arm.points, (6, *arm.points.shape)).reshape(6 * n, _N_POINTS, 3)
-    u = _cuff_energy(design, pert.reshape(6 * n, 6), pts, k, cuffs, rho).reshape(6, n)
-    out += (u.imag / _COMPLEX_STEP).T
+    pts, jac = _points_jacobian(design, theta, cuffs, rho)
+    out += np.einsum("j,njc,njci->ni", k, pts - arm.points, jac)  # dU_cuffs/dth
     return out - tau_motor
 
 
@@ -309,7 +339,7 @@ def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r) -> np.
 
 def _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho, residual, it):
     kin = forward(design, th)
-    p_dev = _points(design, th, kin.S, cuffs, rho)
+    p_dev = _points_jacobian(design, th, cuffs, rho, np.zeros((len(th), 3)))[0]
     f_dev = -k[None, :, None] * (p_dev - arm.points)  # on the device, per spring point
     f_arm = -f_dev
     n = len(th)
