@@ -37,6 +37,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from app.core.errors import InputError
 from app.design.design import JOINTS, Design
 from app.design.kinematics import as_batch, theta_rad
 from app.export.loops import project_to_independent, q_all
@@ -127,6 +128,8 @@ def settle_in_mujoco(
     left on the device (the bodies whose weight the export does not cancel)."""
     import mujoco
 
+    if motors not in coupled.MOTORS:
+        raise InputError("motors", motors, f"one of {', '.join(map(repr, coupled.MOTORS))}")
     cuffs = Cuffs() if cuffs is None else cuffs
     dth_w = np.asarray(dtheta_rad, dtype=float).reshape(6)
     k, rho = coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)
@@ -149,8 +152,6 @@ def settle_in_mujoco(
     motor = np.zeros(6)
     if motors == "on":
         motor[2:6] = balanced_torque_nm(design, dth_w)[2:6]
-    elif motors != "off":
-        raise ValueError(f"motors = {motors!r}: expected 'off' or 'on'")
     idx = [names.index(j) for j in JOINTS]
     d = mujoco.MjData(m)
     start = dth_w if start_rad is None else np.asarray(start_rad, dtype=float).reshape(6)
