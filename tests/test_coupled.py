@@ -145,7 +145,7 @@ def test_the_equilibrium_is_the_minimum_of_the_total_potential(name, motors):
         on_stop = (np.abs(th[0] - lo) < 1e-9) | (np.abs(th[0] - hi) < 1e-9)
         assert np.abs(jac(th[0])[~on_stop]).max() < 1e-5, res.message
         assert on_stop.tolist() == eq.at_stop[i].tolist()
-        rho = coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)[1]
+        rho = coupled.cuff_springs(cuffs, coupled.TORSION_NM_PER_DEG)[1]
         th_i = np.radians(design.theta0_deg) + eq.dtheta[i : i + 1]
         ours = coupled._points_jacobian(design, th_i, cuffs, rho, np.zeros((1, 3)))[0]
         assert np.abs(ours - p_dev).max() <= POS_TOL_M

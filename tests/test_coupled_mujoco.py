@@ -85,10 +85,10 @@ def _compare(design_id: str, posture: str, motors: str, scale: float = 1.0) -> d
     cuffs = Cuffs()
     rest = settle_in_mujoco(design, dq, motors, stiffness_scale=scale)
     eq = coupled.equilibrium(design, dq, motors=motors)
-    _, rho = coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)
-    arm = coupled._arm(design, theta_rad(design, as_batch(dq)), cuffs, rho, "initial")
+    _, rho = coupled.cuff_springs(cuffs, coupled.TORSION_NM_PER_DEG)
+    arm = coupled.wearer_arm(design, theta_rad(design, as_batch(dq)), cuffs, rho, "initial")
     th_eq = eq.dtheta + np.radians(design.theta0_deg)
-    p_eq = coupled._points(design, th_eq, None, cuffs, rho)[0]
+    p_eq = coupled.device_points(design, th_eq, cuffs, rho)
     f_mj = rest["force_on_device_n"]
     shoulder, elbow = coupled.wearer_moments(design, arm, -f_mj[None])
     cuff_mj = f_mj.reshape(2, 3, 3).sum(axis=1)
@@ -172,9 +172,9 @@ def test_the_wearer_masses_are_off_the_engine_device_and_the_sites_sit_on_the_cu
     design = DESIGNS[design_id]
     dq = _posture("free-b")
     cuffs = Cuffs()
-    k, rho = coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)
+    k, rho = coupled.cuff_springs(cuffs, coupled.TORSION_NM_PER_DEG)
     th = theta_rad(design, as_batch(dq))
-    arm = coupled._arm(design, th, cuffs, rho, "initial")
+    arm = coupled.wearer_arm(design, th, cuffs, rho, "initial")
     m = mujoco.MjModel.from_xml_string(cuff_model_xml(design, arm.points[0], cuffs, rho, k))
     d = mujoco.MjData(m)
     d.qpos[:] = q_all([m.joint(i).name for i in range(m.njnt)], dq[None])[0]
@@ -182,10 +182,10 @@ def test_the_wearer_masses_are_off_the_engine_device_and_the_sites_sit_on_the_cu
     sites = (
         np.array([d.site(f"{n}_device").xpos for n in CUFF_TENDONS]) - T_world_base(design)[:3, 3]
     )
-    assert np.abs(sites - coupled._points(design, th, None, cuffs, rho)[0]).max() < 1e-12
+    assert np.abs(sites - coupled.device_points(design, th, cuffs, rho)).max() < 1e-12
     assert [m.tendon_stiffness[m.tendon(n).id] for n in CUFF_TENDONS] == pytest.approx(k, 1e-15)
     rest = _compare(design_id, "free-b", "off")["rest"]
-    want = sum(b.mass_kg for b in coupled._device_bodies(design))
+    want = sum(b.mass_kg for b in coupled.device_bodies(design))
     assert rest["device_mass_kg"] == pytest.approx(want, rel=1e-12, abs=1e-15)
     assert design_id == "paper" or want > 1.0  # the loaded design's device has its weight
 
@@ -197,9 +197,9 @@ BASIN = np.radians([-4.6, -2.9, 26.7, -37.2, 49.5, -47.9])
 
 
 def _points_err_m(design, dq, rest, eq) -> float:
-    _, rho = coupled._stiffness(Cuffs(), coupled.TORSION_NM_PER_DEG)
+    _, rho = coupled.cuff_springs(Cuffs(), coupled.TORSION_NM_PER_DEG)
     th_eq = eq.dtheta + np.radians(design.theta0_deg)
-    p_eq = coupled._points(design, th_eq, None, Cuffs(), rho)[0]
+    p_eq = coupled.device_points(design, th_eq, Cuffs(), rho)
     return float(np.linalg.norm(rest["device_points_m"] - p_eq, axis=1).max())
 
 
@@ -211,11 +211,6 @@ def test_the_coupled_rest_is_a_rest_of_the_engine_where_two_minima_compete():
     assert rest["max_speed_rad_s"] < 1e-8 and err < POS_TOL_M, f"{err * 1e3:.3g} mm"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="two minima (issue 25 item 1): from the aligned pose the engine settles in the"
-    " nearer one, coupled's Newton steps reach the lower one 28 mm away",
-)
 def test_from_the_aligned_pose_the_engine_settles_where_coupled_does_where_two_minima_compete():
     design = DESIGNS["paper"]
     eq = coupled.equilibrium(design, BASIN, motors="on")

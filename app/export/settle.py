@@ -12,7 +12,7 @@ the parallelograms as closed loops and the springs as tendons, changed in three 
   on the device in the export, and the payload at Q get ~0 mass (they belong to the wearer,
   whose arm holds its posture);
 - the wearer's arm is six sites fixed in the world at the posture's six spring points (the
-  cuffs' centres and rims, ``coupled._arm``), and the device carries six sites at the matching
+  cuffs' centres and rims, ``coupled.wearer_arm``), and the device carries six sites at the matching
   points of its own segments, written in the human segment bodies' frames (upper arm: origin S,
   z along the arm, y the R4 axis; forearm: origin the elbow, z along the forearm) from the cuff
   positions alone, not from the model's kinematics;
@@ -132,8 +132,8 @@ def settle_in_mujoco(
         raise InputError("motors", motors, f"one of {', '.join(map(repr, coupled.MOTORS))}")
     cuffs = Cuffs() if cuffs is None else cuffs
     dth_w = np.asarray(dtheta_rad, dtype=float).reshape(6)
-    k, rho = coupled._stiffness(cuffs, coupled.TORSION_NM_PER_DEG)
-    arm = coupled._arm(design, theta_rad(design, as_batch(dth_w)), cuffs, rho, fitted)
+    k, rho = coupled.cuff_springs(cuffs, coupled.TORSION_NM_PER_DEG)
+    arm = coupled.wearer_arm(design, theta_rad(design, as_batch(dth_w)), cuffs, rho, fitted)
     m = mujoco.MjModel.from_xml_string(cuff_model_xml(design, arm.points[0], cuffs, rho, k))
     names = [m.joint(i).name for i in range(m.njnt)]
     if any(m.jnt_qposadr[i] != i or m.jnt_dofadr[i] != i for i in range(m.njnt)):

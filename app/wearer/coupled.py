@@ -58,8 +58,16 @@ MOTORS = ("off", "on")
 COUPLINGS = ("elastic", "rigid")  # elastic: this module; rigid: app.wearer.moments' mapping
 TORSION_NM_PER_DEG = 0.03  # Schiebl et al. 2025, upper-arm cuff about the arm's long axis
 STEP_RAD = 1e-6  # central differences of the generalised forces (their Jacobian)
-TOL_NM = 1e-6  # converged: every free joint's net torque below this, N*m (1e-3 N*mm)
-MAX_ITER = 60
+TOL_NM = 1e-5  # converged: every free joint's net torque below this, N*m (0.01 N*mm)
+MAX_STEP_RAD = 0.05  # and no step turns a joint further (3 deg)
+MAX_ITER = 300
+# The path from the aligned pose (pseudo-transient continuation): steps start as implicit
+# Euler steps of the gradient flow with the shift MU_START x the Hessian's scale (short, along
+# the way a released, damped device moves, so that it settles in the rest that device reaches
+# where there are several) and become Newton's as the shift shrinks by MU_DOWN per step taken
+MU_START = 10.0
+MU_DOWN = 0.3
+MU_UP = 4.0
 STOP_GAP_RAD = 1e-4  # a joint this close to its stop and pressed against it rests on it
 _N_POINTS = 6  # three per cuff: centre, +rho, -rho
 
@@ -115,7 +123,7 @@ class Equilibrium:
 
 
 @dataclass(frozen=True)
-class _Arm:
+class WearerArm:
     """The wearer's side of a posture: the six spring points on the arm (N, 6, 3), the
     upper-arm frame (origin G, axes) and the forearm's, the loads on the arm."""
 
@@ -126,7 +134,9 @@ class _Arm:
     loads: list[tuple[np.ndarray, float]]  # (point (N, 3), mass kg): segments and payload
 
 
-def _stiffness(cuffs: Cuffs, torsion_nm_per_deg: float) -> tuple[np.ndarray, float]:
+def cuff_springs(
+    cuffs: Cuffs, torsion_nm_per_deg: float = TORSION_NM_PER_DEG
+) -> tuple[np.ndarray, float]:
     """Spring stiffness of the six points (N/m) and the rim's radius rho (m)."""
     k = cuffs.stiffness_n_per_mm * 1e3
     rho = math.sqrt(2.0 * torsion_nm_per_deg * 180.0 / math.pi / k)
@@ -187,7 +197,11 @@ def _points_jacobian(design: Design, theta, cuffs: Cuffs, rho: float, shift=None
     return pts, jac
 
 
-def _arm(design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float, fitted: str) -> _Arm:
+def wearer_arm(
+    design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float, fitted: str
+) -> WearerArm:
+    """The wearer's side of postures at absolute angles ``theta`` (N, 6): the six cuff points
+    on the arm, its centre G, elbow, flexion axis and loads (segments and payload)."""
     kin = forward(design, theta)
     centre = shoulder.centre_m(design, theta, fitted)
     shift = centre - kin.S
@@ -196,11 +210,17 @@ def _arm(design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float, fitted: st
     if design.payload_kg > 0:  # the tool in the hand: where the model puts it, moved with G
         loads.append((kin.Q + shift, design.payload_kg))
     points = _points_jacobian(design, theta, cuffs, rho, shift)[0]
-    return _Arm(points, centre, kin.elbow + shift, -y3, loads)
+    return WearerArm(points, centre, kin.elbow + shift, -y3, loads)
 
 
-def _device_bodies(design: Design) -> list[bodies.Body]:
+def device_bodies(design: Design) -> list[bodies.Body]:
+    """The device's own bodies: every one of app.design.bodies but the payload (the wearer's)."""
     return [b for b in bodies.device_bodies(design) if b.name != "payload"]
+
+
+def device_points(design: Design, theta: np.ndarray, cuffs: Cuffs, rho: float) -> np.ndarray:
+    """The six cuff points (N, 6, 3) on the device at absolute angles ``theta`` (N, 6), m."""
+    return _points_jacobian(design, theta, cuffs, rho, np.zeros((len(theta), 3)))[0]
 
 
 def _cuff_energy(design, theta, arm_points, k, cuffs, rho) -> np.ndarray:
@@ -252,14 +272,15 @@ def equilibrium(
     th_w = theta_rad(design, dth_w)
     th0 = np.radians(np.asarray(design.theta0_deg))
     lo, hi = th0 + np.radians(design.dtheta_min_deg), th0 + np.radians(design.dtheta_max_deg)
-    k, rho = _stiffness(cuffs, torsion_nm_per_deg)
-    arm = _arm(design, th_w, cuffs, rho, fitted)
-    device = _device_bodies(design)
+    k, rho = cuff_springs(cuffs, torsion_nm_per_deg)
+    arm = wearer_arm(design, th_w, cuffs, rho, fitted)
+    device = device_bodies(design)
     free = np.ones(6, dtype=bool)  # every joint finds its angle
     tau_m = np.zeros_like(th_w)
     if motors == "on":
         tau_m[:, 2:6] = torques_numpy(design, dth_w, th0)[2][:, 2:6]
     th = th_w.copy()
+    mu = np.full(len(th), MU_START)
     args = (k, cuffs, rho)
     it = 0
     f = _forces(design, th, arm, *args, tau_m, device)
@@ -274,26 +295,19 @@ def equilibrium(
             break
         sub, tm = _subset(arm, todo), tau_m[todo]
         t, ft, rt = th[todo], f[todo], r[todo]
-        step = _newton_step(design, t, sub, *args, tm, device, ft, rt)
+        step = _newton_step(design, t, sub, *args, tm, device, ft, rt, mu[todo])
         e0 = _energy(design, t, sub, *args, tm, device)
-        alpha = np.ones(len(todo))
-        pending = np.arange(len(todo))
-        for _ in range(40):  # Armijo backtracking on the energy along the path kept in range
-            trial = np.clip(t[pending] + alpha[pending, None] * step[pending], lo, hi)
-            e = _energy(design, trial, _subset(sub, pending), *args, tm[pending], device)
-            gain = np.sum(ft[pending] * (trial - t[pending]), axis=1)
-            ok = e <= e0[pending] + 1e-4 * gain
-            t[pending[ok]] = trial[ok]
-            pending = pending[~ok]
-            if not len(pending):
-                break
-            alpha[pending] *= 0.5
+        trial = np.clip(t + step, lo, hi)
+        e = _energy(design, trial, sub, *args, tm, device)
+        ok = e <= e0 + 1e-4 * np.sum(ft * (trial - t), axis=1)  # Armijo: enough decrease
+        t[ok] = trial[ok]
+        mu[todo] = np.where(ok, mu[todo] * MU_DOWN, mu[todo] * MU_UP)
         th[todo] = t
         f[todo] = _forces(design, t, sub, *args, tm, device)
     at_lo, at_hi = _held(f, th, lo, hi)
     at_stop = at_lo | at_hi
     residual = np.abs(np.where(at_stop, 0.0, f)).max(axis=1)
-    if residual.max() > 1e2 * TOL_NM:
+    if residual.max() > 1e2 * TOL_NM:  # 1 N*mm
         raise RuntimeError(f"no equilibrium found: {residual.max():.3g} N*m left after {it} steps")
     return _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho,
                    residual, it)  # fmt: skip
@@ -311,15 +325,17 @@ def _projected(f: np.ndarray, th: np.ndarray, lo: np.ndarray, hi: np.ndarray) ->
     return np.where(at_lo | at_hi, 0.0, f)
 
 
-def _subset(arm: _Arm, idx: np.ndarray) -> _Arm:
-    return _Arm(arm.points[idx], arm.centre[idx], arm.elbow[idx], arm.flex_axis[idx],
+def _subset(arm: WearerArm, idx: np.ndarray) -> WearerArm:
+    return WearerArm(arm.points[idx], arm.centre[idx], arm.elbow[idx], arm.flex_axis[idx],
                 [(p[idx], m) for p, m in arm.loads])  # fmt: skip
 
 
-def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r) -> np.ndarray:
-    """Newton's step on the joints not held by a stop, from the Hessian of E (central
-    differences of the forces, all twelve shifts in one batch), shifted to be positive definite
-    where the energy is not convex there (so that the step goes downhill)."""
+def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r, mu) -> np.ndarray:
+    """A step on the joints not held by a stop: implicit Euler on the gradient flow
+    dth/dt = -grad E with time step 1 / (mu scale), i.e. (H + mu scale I) step = -grad E, H the
+    Hessian of E (central differences of the forces, all twelve shifts in one batch) shifted to
+    be positive definite where the energy is not convex. ``mu`` (n,) large: the device follows
+    the flow a released, damped device takes; mu -> 0: Newton's method."""
     n = len(th)
     shifts = np.concatenate([np.eye(6), -np.eye(6)]) * STEP_RAD
     big = (th[None] + shifts[:, None, :]).reshape(12 * n, 6)
@@ -333,8 +349,10 @@ def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r) -> np.
     a = np.where(mask, hess, 0.0) + np.where(active, 0.0, 1.0)[:, :, None] * np.eye(6)
     low = np.linalg.eigvalsh(a)[:, 0]
     scale = np.abs(a).max(axis=(1, 2))
-    shift = np.where(low < 1e-6 * scale, 1e-3 * scale - low, 0.0)
-    return np.linalg.solve(a + shift[:, None, None] * np.eye(6), -r[..., None])[..., 0]
+    shift = np.where(low < 1e-6 * scale, 1e-3 * scale - low, 0.0) + mu * scale
+    step = np.linalg.solve(a + shift[:, None, None] * np.eye(6), -r[..., None])[..., 0]
+    largest = np.abs(step).max(axis=1, keepdims=True)
+    return step * np.minimum(1.0, MAX_STEP_RAD / np.maximum(largest, 1e-300))
 
 
 def _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho, residual, it):
@@ -367,7 +385,7 @@ def _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho
     )
 
 
-def wearer_moments(design: Design, arm: _Arm, f_arm: np.ndarray | None):
+def wearer_moments(design: Design, arm: WearerArm, f_arm: np.ndarray | None):
     """(shoulder (N, 3), elbow (N,)) N*m the muscles supply: minus the moments about G of
     gravity on the arm's segments and payload and of the cuffs' forces ``f_arm`` (N, 6, 3) on
     the arm's points (None: no device); the elbow's about the flexion axis, forearm side."""
@@ -390,5 +408,5 @@ def unassisted(design: Design, dtheta_rad, fitted: str = "initial"):
     from app.model.evaluate import within_limits
 
     th = theta_rad(design, within_limits(design, as_batch(dtheta_rad)))
-    k, rho = _stiffness(Cuffs(), TORSION_NM_PER_DEG)
-    return wearer_moments(design, _arm(design, th, Cuffs(), rho, fitted), None)
+    k, rho = cuff_springs(Cuffs(), TORSION_NM_PER_DEG)
+    return wearer_moments(design, wearer_arm(design, th, Cuffs(), rho, fitted), None)
