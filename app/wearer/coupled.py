@@ -68,6 +68,7 @@ MAX_ITER = 300
 MU_START = 10.0
 MU_DOWN = 0.3
 MU_UP = 4.0
+MU_EXACT = 1e-3  # below this shift the steps use the exact Hessian
 STOP_GAP_RAD = 1e-4  # a joint this close to its stop and pressed against it rests on it
 _N_POINTS = 6  # three per cuff: centre, +rho, -rho
 
@@ -229,16 +230,24 @@ def _cuff_energy(design, theta, arm_points, k, cuffs, rho) -> np.ndarray:
     return 0.5 * np.einsum("j,nj->n", k, np.sum(d * d, axis=-1))
 
 
-def _forces(design, theta, arm, k, cuffs, rho, tau_motor, device) -> np.ndarray:
-    """Net generalised force on the device (N, 6), N*m, holding convention: dE/dth (zero at
-    equilibrium for the joints off their stops); ``tau_motor`` (N, 6) the motors' torque."""
+def _joint_forces(design, theta, device) -> np.ndarray:
+    """dV_dev/dth - tau_spring (N, 6), N*m: the device's own weight and its springs."""
     n = theta.shape[0]
     s, c = np.sin(theta), np.cos(theta)
     out = statics.bodies_holding(design, device, s, c) if device else np.zeros((n, 6))
     out[:, model_springs.SPRING_COLUMNS] -= model_springs.torques_from_sincos(design, s, c)
+    return out
+
+
+def _forces(design, theta, arm, k, cuffs, rho, tau_motor, device, jac_out=None) -> np.ndarray:
+    """Net generalised force on the device (N, 6), N*m, holding convention: dE/dth (zero at
+    equilibrium for the joints off their stops); ``tau_motor`` (N, 6) the motors' torque.
+    ``jac_out``: a list that receives the cuff points' Jacobian."""
     pts, jac = _points_jacobian(design, theta, cuffs, rho)
-    out += np.einsum("j,njc,njci->ni", k, pts - arm.points, jac)  # dU_cuffs/dth
-    return out - tau_motor
+    if jac_out is not None:
+        jac_out.append(jac)
+    cuff = np.einsum("j,njc,njci->ni", k, pts - arm.points, jac)  # dU_cuffs/dth
+    return _joint_forces(design, theta, device) + cuff - tau_motor
 
 
 def _energy(design, theta, arm, k, cuffs, rho, tau_motor, device) -> np.ndarray:
@@ -333,16 +342,29 @@ def _subset(arm: WearerArm, idx: np.ndarray) -> WearerArm:
 def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r, mu) -> np.ndarray:
     """A step on the joints not held by a stop: implicit Euler on the gradient flow
     dth/dt = -grad E with time step 1 / (mu scale), i.e. (H + mu scale I) step = -grad E, H the
-    Hessian of E (central differences of the forces, all twelve shifts in one batch) shifted to
-    be positive definite where the energy is not convex. ``mu`` (n,) large: the device follows
-    the flow a released, damped device takes; mu -> 0: Newton's method."""
+    Hessian of E (the springs' and the device's weight by central differences, the cuffs' by
+    Gauss-Newton until mu < MU_EXACT, then exact) shifted to be positive definite where the
+    energy is not convex. ``mu`` (n,) large: the device follows the flow a released, damped
+    device takes; mu -> 0: Newton's method."""
     n = len(th)
     shifts = np.concatenate([np.eye(6), -np.eye(6)]) * STEP_RAD
     big = (th[None] + shifts[:, None, :]).reshape(12 * n, 6)
-    rep = np.broadcast_to(np.arange(n), (12, n)).reshape(-1)
-    fb = _forces(design, big, _subset(arm, rep), k, cuffs, rho, tau_motor[rep], device)
-    fb = fb.reshape(12, n, 6)
+    fb = _joint_forces(design, big, device).reshape(12, n, 6)
     hess = np.transpose((fb[:6] - fb[6:]) / (2 * STEP_RAD), (1, 2, 0))  # (n, 6, 6)
+    # the cuffs' part: Gauss-Newton, sum k J^T J, on the way (the term in the stretch times the
+    # points' curvature left out: stretches are millimetres on levers of decimetres); the exact
+    # Hessian (central differences of the cuffs' forces) once the steps have become Newton's
+    gn = mu > MU_EXACT
+    jac = _points_jacobian(design, th, cuffs, rho)[1]
+    hess[gn] += np.einsum("j,njci,njcl->nil", k, jac[gn], jac[gn])
+    if not gn.all():
+        ex = np.flatnonzero(~gn)
+        m = len(ex)
+        big = (th[ex][None] + shifts[:, None, :]).reshape(12 * m, 6)
+        rep = np.broadcast_to(ex, (12, m)).reshape(-1)
+        pts, jb = _points_jacobian(design, big, cuffs, rho)
+        fc = np.einsum("j,njc,njci->ni", k, pts - arm.points[rep], jb).reshape(12, m, 6)
+        hess[ex] += np.transpose((fc[:6] - fc[6:]) / (2 * STEP_RAD), (1, 2, 0))
     hess = 0.5 * (hess + np.swapaxes(hess, 1, 2))
     active = ~((r == 0.0) & (f != 0.0))
     mask = active[:, :, None] & active[:, None, :]
