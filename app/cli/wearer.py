@@ -49,6 +49,14 @@ def register(sub) -> argparse.ArgumentParser:
         help="what the cuffs carry: the motors on (default) or the springs only",
     )
     sp.add_argument(
+        "--coupling",
+        choices=("elastic", "rigid"),
+        default="elastic",
+        help="elastic (default): the worn device as one system, its joints at rest against the "
+        "arm through the elastic cuffs; rigid: the device and the arm as one rigid body, the "
+        "device's torques mapped to the wearer's joints",
+    )
+    sp.add_argument(
         "--fitted",
         choices=("initial", "rest"),
         default="initial",
@@ -89,7 +97,7 @@ def _segments(args: argparse.Namespace, design, rom) -> list[tuple[str, np.ndarr
 
 
 def run(args: argparse.Namespace) -> None:
-    from app.wearer import Cuffs, wearer_report
+    from app.wearer import Cuffs, Poses, task_relief_of, wearer_report
     from app.wearer.anatomy import rom_table
 
     design = design_from_args(args)
@@ -98,11 +106,14 @@ def run(args: argparse.Namespace) -> None:
     dtheta = np.vstack([x for _, x in segments])
     support = getattr(args, "cuff_support", "device")
     fitted = getattr(args, "fitted", "initial")
-    doc = wearer_report(design, dtheta, rom, Cuffs(), cuff_mode=support, fitted=fitted)
+    coupling = getattr(args, "coupling", "elastic")
+    poses = Poses(design, dtheta)  # the equilibria once, sliced per task below
+    doc = wearer_report(design, poses, rom, Cuffs(), support, fitted, coupling)
     if len(segments) > 1:
+        bounds = np.cumsum([0] + [len(x) for _, x in segments])
         doc["tasks"] = {
-            name: wearer_report(design, x, rom, Cuffs(), cuff_mode=support, fitted=fitted)["relief"]
-            for name, x in segments
+            name: task_relief_of(doc, slice(int(a), int(b)))
+            for (name, _), a, b in zip(segments, bounds[:-1], bounds[1:], strict=True)
         }
     if getattr(args, "out", None):
         _write_csv(Path(args.out), dtheta, doc)
@@ -141,8 +152,12 @@ def _text(doc: dict, segments) -> str:
         return f"{v.min():.1f} to {v.max():.1f} deg"
 
     inside = int(sum(doc["within_rom"]))
+    reading = {
+        "elastic": "the device at rest against the arm through the elastic cuffs",
+        "rigid": "the device and the arm as one rigid body",
+    }[doc["coupling"]]
     lines = [
-        f"{doc['poses']} poses ({', '.join(name for name, _ in segments)})",
+        f"{doc['poses']} poses ({', '.join(name for name, _ in segments)}); {reading}",
         f"elbow flexion {span('elbow_flexion_deg')}, humeral elevation "
         f"{span('humeral_elevation_deg')}",
         f"within the range of motion ({doc['rom']['name']}): {inside} of {doc['poses']}",
@@ -158,6 +173,10 @@ def _text(doc: dict, segments) -> str:
     for name, relief in doc.get("tasks", {}).items():
         pct = relief["shoulder_springs_only"]["mean_pct"]
         lines.append(f"  {name}: shoulder relief with springs only {pct}%")
+    for case, eq in (("springs only", doc.get("equilibrium", {}).get("springs_only")),
+                     ("motors on", doc.get("equilibrium", {}).get("motors_on"))):  # fmt: skip
+        for stop in eq["stops"] if eq else ():
+            lines.append(f"  {case}: {stop}")
     mis = np.asarray(doc["misalignment_mm"])
     lines.append(
         f"shoulder misalignment {mis.mean():.1f} mm mean, {mis.max():.1f} mm largest "

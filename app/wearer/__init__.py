@@ -25,7 +25,7 @@ from app.wearer.anatomy import RangeOfMotion, within_rom
 from app.wearer.cuffs import Cuffs
 from app.wearer.poses import Poses
 
-__all__ = ["Cuffs", "Poses", "RangeOfMotion", "wearer_report", "within_rom"]
+__all__ = ["Cuffs", "Poses", "RangeOfMotion", "task_relief_of", "wearer_report", "within_rom"]
 
 
 def _rounded(values: np.ndarray, decimals: int) -> list:
@@ -38,6 +38,18 @@ def _relief(unassisted: np.ndarray, assisted: np.ndarray) -> dict[str, float | N
     return {
         "mean_pct": None if np.isnan(mean) else round(mean, 2),
         "peak_pct": None if np.isnan(peak) else round(peak, 2),
+    }
+
+
+def task_relief_of(doc: dict, rows: slice) -> dict[str, dict[str, float | None]]:
+    """The ``relief`` section of a :func:`wearer_report` document over its poses ``rows``."""
+    return {
+        f"{part}_{name}": _relief(
+            np.asarray(doc[f"{part}_moment_nmm"]["unassisted"])[rows],
+            np.asarray(doc[f"{part}_moment_nmm"][name])[rows],
+        )
+        for part in ("shoulder", "elbow")
+        for name in ("springs_only", "device")
     }
 
 
