@@ -170,7 +170,9 @@ def test_scene_cuffs_and_misalignment_line(fresh):
     for cuff, handle in app.wearer.scene.cuffs.items():
         assert tuple(handle.color) == PRESSURE_RGB[doc["cuffs"][cuff]["level"][0]]
     th = theta_rad(PAPER, x[None, :])
-    kin = forward(PAPER, th)
+    # the device drawn where it rests against the arm (motors on: the cuffs' default support)
+    rest = np.radians(doc["equilibrium"]["motors_on"]["dtheta_deg"])
+    kin = forward(PAPER, np.radians(PAPER.theta0_deg) + rest)
     S = app.scene.to_world(kin.S[0])
     centre = app.scene.to_world(shoulder.centre_m(PAPER, th)[0])
     seg = np.asarray(app.wearer.scene.misalignment.points)[0]
@@ -252,10 +254,15 @@ def test_follow_lowers_the_misalignment_readout(fresh):
     start = app.state.dtheta_deg
     assert start == (0.0, 0.0, 0.0, 0.0, 60.0, -60.0)  # the elbow bent 136 deg
     app.wearer.wait()
-    before = _number(app.wearer.h_readout.content, "wearer-misalignment-mm")
+    shown = _number(app.wearer.h_readout.content, "wearer-misalignment-mm")
+    # without follow the tab shows the device at rest against the arm (elastic cuffs)
+    elastic = wearer_report(PAPER, np.radians(start))["misalignment_mm"][0]
+    assert shown == pytest.approx(elastic, abs=0.05 + 1e-9)
+    before = shoulder.misalignment(PAPER, np.radians(start)).mm[0]  # R0, R1 left as they are
     assert before > 10.0
     app.wearer.h_follow.value = True
     app.wearer.wait()
+    # following the shoulder is the rigid reading's bound, and it lowers that reading
     after = _number(app.wearer.h_readout.content, "wearer-misalignment-mm")
     assert after < before - 5.0
     x = np.radians(app.state.dtheta_deg)

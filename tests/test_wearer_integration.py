@@ -105,6 +105,14 @@ def rep():
     return report(PAPER)
 
 
+@pytest.fixture(scope="module")
+def rigid():
+    """The rigid reading's block over Mov 1-3 at their 1001 samples (wearer_block)."""
+    from app.io.report_wearer import wearer_block
+
+    return {"wearer": wearer_block(PAPER, coupling="rigid")}
+
+
 def test_report_keeps_the_paper_figures_and_adds_the_wearer(rep):
     got = {k: round(v, 1) for k, v in rep["max_abs_nmm"].items()}
     assert got == {"M1b": 651.6, "M2": 4527.7, "M3": 1962.3, "M4b": 433.9, "M5b": 134.5}
@@ -117,8 +125,10 @@ def test_report_keeps_the_paper_figures_and_adds_the_wearer(rep):
 
 
 def test_wearer_block_moments_against_the_cross_products(rep):
+    from app.io.report_wearer import ELASTIC_SAMPLES
+
     w = rep["wearer"]
-    movs = paper_movements()
+    movs = paper_movements(ELASTIC_SAMPLES)
     for name, m in movs.items():
         need = _unassisted_nmm(PAPER, m.dtheta_rad)
         got = w["movements"][name]["shoulder_moment_nmm"]["unassisted"]
@@ -131,12 +141,17 @@ def test_wearer_block_moments_against_the_cross_products(rep):
     )
 
 
-def test_wearer_block_relief_equals_separate_wearer_reports(rep):
+@pytest.mark.parametrize("coupling", ["rigid", "elastic"])
+def test_wearer_block_relief_equals_separate_wearer_reports(rep, rigid, coupling):
     """Per movement, a wearer_report of that movement alone (the block slices one call over all
     three): relief of the mean and the peak, springs only, to the reports' 0.01 %."""
-    w = rep["wearer"]
-    for name, m in paper_movements().items():
-        doc = wearer_report(PAPER, m.dtheta_rad)
+    from app.io.report_wearer import ELASTIC_SAMPLES
+
+    w = (rigid if coupling == "rigid" else rep)["wearer"]
+    assert w["coupling"] == coupling
+    samples = ELASTIC_SAMPLES if coupling == "elastic" else 1001
+    for name, m in paper_movements(samples).items():
+        doc = wearer_report(PAPER, m.dtheta_rad, coupling=coupling)
         for part in ("shoulder", "elbow"):
             r = doc["relief"][f"{part}_springs_only"]
             got = w["movements"][name][f"{part}_relief_pct"]["springs_only"]
@@ -151,18 +166,21 @@ def test_wearer_block_relief_equals_separate_wearer_reports(rep):
     mm = o["shoulder_moment_nmm"]
     expect = 100 * (1 - mm["springs_only"]["mean"] / mm["unassisted"]["mean"])
     assert o["shoulder_relief_pct"]["springs_only"]["mean"] == pytest.approx(expect, abs=0.01)
-    assert 60 < o["shoulder_relief_pct"]["springs_only"]["mean"] < 75  # measured 68.88
-    assert o["shoulder_relief_pct"]["device"]["mean"] == 100.0  # unlimited motors
+    if coupling == "rigid":
+        assert 60 < o["shoulder_relief_pct"]["springs_only"]["mean"] < 75  # measured 68.88
+        assert o["shoulder_relief_pct"]["device"]["mean"] == 100.0  # unlimited motors
+    else:  # the motors' torque reaches the arm through the cuffs, R0 and R1 free: not all
+        assert 0 < o["shoulder_relief_pct"]["device"]["mean"] < 100.0
 
 
-def test_wearer_block_misalignment_cuffs_and_rom(rep):
-    w = rep["wearer"]
+def test_wearer_block_misalignment_cuffs_and_rom(rigid):
+    w = rigid["wearer"]
     allx = np.vstack([m.dtheta_rad for m in paper_movements().values()])
     mis = shoulder.misalignment(PAPER, allx, "initial").mm
     assert w["misalignment_mm"]["mean"] == pytest.approx(mis.mean(), abs=0.006)
     assert w["misalignment_mm"]["max"] == pytest.approx(mis.max(), abs=0.006)
     for mode in ("device", "springs_only"):
-        doc = wearer_report(PAPER, allx, cuff_mode=mode)
+        doc = wearer_report(PAPER, allx, cuff_mode=mode, coupling="rigid")
         for cuff in ("upper_arm", "forearm"):
             c = w["cuffs"]["support"][mode][cuff]
             force = np.asarray(doc["cuffs"][cuff]["force_n"])
@@ -207,7 +225,8 @@ def test_report_text_says_it_in_plain_words(rep):
     assert max(len(line) for line in block.splitlines()) <= 100
     block = " ".join(block.split())  # the paragraphs unwrapped
     o = rep["wearer"]["overall"]["shoulder_relief_pct"]["springs_only"]["mean"]
-    assert f"the springs alone take {o:.0f}% of the shoulder moment off the wearer" in block
+    assert f"the springs alone take {o:.0f}% off the shoulder moment over Mov 1-3" in block
+    assert "the device at rest against the arm through elastic cuffs" in block
     assert "Every pose is one a wearer can take" in block
     for unit in ("N*mm", "kPa", "mm^2", " mm, largest", "deg"):
         assert unit in block, unit
@@ -223,7 +242,7 @@ def _loop(design, bodies, segments):
     for i in range(len(bodies)):
         d = body.fit_to_body(design, float(bodies.mass_kg[i]), float(bodies.stature_m[i]))
         row = [
-            wearer_report(d, x)["relief"]["shoulder_springs_only"]["mean_pct"]
+            wearer_report(d, x, coupling="rigid")["relief"]["shoulder_springs_only"]["mean_pct"]
             for x in [*(x for _, x in segments), allx]
         ]
         out.append(row)

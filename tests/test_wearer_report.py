@@ -12,7 +12,7 @@ import pytest
 
 from app.cli import wearer as command
 from app.cli.common import CliError
-from app.core.errors import InputError, TrajectoryError
+from app.core.errors import ExoProtoError, InputError, TrajectoryError
 from app.design.design import Design, G
 from app.design.kinematics import forward, theta_rad
 from app.wearer import wearer_report
@@ -75,7 +75,7 @@ def _run(*argv):
 
 def test_command_json_over_the_movements(capsys):
     assert command.NAME == "wearer" and command.HELP
-    _run("--json")
+    _run("--json", "--coupling", "rigid")
     doc = json.loads(capsys.readouterr().out)
     assert doc["poses"] == 3003 and all(doc["within_rom"])
     assert set(doc["tasks"]) == {"mov1", "mov2", "mov3"}
@@ -156,3 +156,39 @@ def test_sternoclavicular_joint_kept_but_not_shared():
     assert not np.array_equal(other, b)  # kept per design
     with pytest.raises(InputError, match="fitted"):
         shoulder.sternoclavicular_m(PAPER, "standing")
+
+
+def test_the_json_lets_anyone_check_the_balance_at_a_passive_joint(capsys):
+    """From the document alone: R0 (no motor, no spring, the paper's device weightless) turns
+    about the vertical through the base: the cuffs' forces on the device have no moment about
+    that axis, unless R0 rests on a stop, which then carries it (stop_torque_nmm, holding sign:
+    dE/dth0 = -z . sum(point x force + couple))."""
+    _run("--dtheta", "0", "-15", "-5", "15", "-45", "-100", "--json")
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["coupling"] == "elastic"
+    eq = doc["equilibrium"]
+    assert eq["passive"]["motors_on"] == ["R0", "R1"]
+    for case in ("springs_only", "motors_on"):
+        c = eq[case]
+        moment_z = 0.0
+        for cuff in ("upper_arm", "forearm"):
+            f = np.array(c["cuffs"][cuff]["force_on_device_n"][0])
+            p = np.array(c["cuffs"][cuff]["point_mm"][0])
+            couple = np.array(c["cuffs"][cuff]["couple_on_device_nmm"][0])
+            moment_z += np.cross(p, f)[2] + couple[2]  # N*mm
+            area = doc["cuffs"][cuff]["area_mm2"]
+            assert c["cuffs"][cuff]["pressure_kpa"][0] == pytest.approx(
+                np.linalg.norm(f) / area * 1e3, abs=2e-3
+            )
+        stop = c["stop_torque_nmm"][0][0]
+        assert -moment_z == pytest.approx(stop, abs=0.05)  # rounding of the printed figures
+        assert abs(moment_z) > 10.0 or not c["at_stop"][0][0]
+        # the shoulder figures the tables show are these vectors' lengths
+        m = np.linalg.norm(c["shoulder_moment_nmm"][0])
+        table = "springs_only" if case == "springs_only" else "device"
+        assert m == pytest.approx(doc["shoulder_moment_nmm"][table][0], abs=2e-3)
+
+
+def test_a_bad_coupling_is_refused_naming_it():
+    with pytest.raises(ExoProtoError, match="coupling"):
+        wearer_report(Design.paper(), np.zeros(6), coupling="glued")

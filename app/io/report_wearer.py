@@ -68,14 +68,23 @@ def _cuffs(doc: dict) -> dict[str, Any]:
     return out
 
 
+# samples per movement of the default Mov 1-3 in the elastic reading: each pose is an
+# equilibrium to find (about 3 ms a pose); the means and peaks of these smooth movements are
+# the same to a tenth of a percent as at the movements' 1001 samples
+ELASTIC_SAMPLES = 101
+
+
 def wearer_block(
     design: Design,
     movements: dict[str, Movement] | None = None,
     rom: str | anatomy.RangeOfMotion | None = None,
+    coupling: str = "elastic",
 ) -> dict[str, Any]:
-    """The wearer's side over ``movements`` (default Mov 1-3), per movement and overall (all
-    their poses together): moments, relief, misalignment, cuffs, range of motion."""
-    movements = paper_movements() if movements is None else movements
+    """The wearer's side over ``movements`` (default Mov 1-3; ELASTIC_SAMPLES poses each in the
+    elastic reading), per movement and overall (all their poses together): moments, relief,
+    misalignment, cuffs, range of motion, read as ``coupling`` (app.wearer.wearer_report)."""
+    if movements is None:
+        movements = paper_movements(ELASTIC_SAMPLES) if coupling == "elastic" else paper_movements()
     table = anatomy.rom_table(rom)
     names = list(movements)
     dtheta = np.vstack([movements[n].dtheta_rad for n in names])
@@ -84,7 +93,10 @@ def wearer_block(
         n: slice(int(a), int(b)) for n, a, b in zip(names, bounds[:-1], bounds[1:], strict=True)
     }
     poses = Poses(design, dtheta)  # the kinematics and loads once, for both cuff modes
-    docs = {mode: wearer_report(design, poses, table, cuff_mode=mode) for mode in CUFF_SUPPORT}
+    docs = {
+        mode: wearer_report(design, poses, table, cuff_mode=mode, coupling=coupling)
+        for mode in CUFF_SUPPORT
+    }
     doc = docs["device"]
     inside = np.asarray(doc["within_rom"])
     mis = np.asarray(doc["misalignment_mm"])
@@ -97,6 +109,8 @@ def wearer_block(
         }
     return {
         "units": {"moment": "N*mm", "relief": "%", "misalignment": "mm", "pressure": "kPa"},
+        "coupling": coupling,
+        "samples_per_movement": {n: r.stop - r.start for n, r in rows.items()},
         "movements": per_movement,
         "overall": _loads(doc, slice(None)),
         "misalignment_mm": _mean_max(mis) | {"fitted": doc["shoulder_fitted"]},
@@ -134,7 +148,12 @@ def format_wearer(block: dict[str, Any]) -> list[str]:
     hl, hh = rom["humeral_elevation_range_deg"]
     names = list(block["movements"])
     over = "Mov 1-3" if names == ["mov1", "mov2", "mov3"] else ", ".join(names)
-    lines = ["", f"The wearer's side over {over} (the device aligned with the wearer's shoulder):"]
+    reading = (
+        "the device at rest against the arm through elastic cuffs"
+        if block.get("coupling") == "elastic"
+        else "the device and the arm as one rigid body, aligned at the shoulder"
+    )
+    lines = ["", f"The wearer's side over {over} ({reading}):"]
     if rom["within_rom"]:
         lines += _para(
             f"Every pose is one a wearer can take ({rom['table']} range of motion: elbow flexion "
@@ -170,17 +189,29 @@ def format_wearer(block: dict[str, Any]) -> list[str]:
     so = o["shoulder_relief_pct"]["springs_only"]
     peak = o["shoulder_moment_nmm"]
     lines += _para(
-        f"In plain words: with the motors off, the springs alone take {_pct_text(so['mean'])} "
-        f"of the shoulder moment off the wearer over {over} on average; the largest moment left "
-        f"to the wearer is {peak['springs_only']['peak']:.0f} N*mm against "
-        f"{peak['unassisted']['peak']:.0f} N*mm without the device ({_pct_text(so['peak'])} "
-        "less). With the motors on (no torque limit) the device holds the arm and the wearer "
-        "supplies nothing statically."
+        f"In plain words: with the motors off, the springs alone {_share(so['mean'])} the "
+        f"shoulder moment over {over} on average; the largest moment left to the wearer is "
+        f"{peak['springs_only']['peak']:.0f} N*mm against {peak['unassisted']['peak']:.0f} N*mm "
+        f"without the device ({_change(so['peak'])}). "
+        + (
+            "With the motors on (each delivering the model's balanced torque) the wearer still "
+            f"supplies {peak['device']['mean']:.0f} N*mm on average: what does not reach the arm "
+            "through the cuffs as the model assumes (R0 and R1 have no motor, the cuffs stretch, "
+            "the shoulder centres do not meet)."
+            if block.get("coupling") == "elastic"
+            else "With the motors on (no torque limit) the device holds the arm and the wearer "
+            "supplies nothing statically."
+        )
     )
     mis = block["misalignment_mm"]
+    where = (
+        "where the device rests (motors on)"
+        if block.get("coupling") == "elastic"
+        else "where R0 and R1 put it"
+    )
     lines += _para(
         "Shoulder misalignment (the wearer's glenohumeral centre, which rises with the arm's "
-        f"elevation, against the device's fixed S, fitted at the {mis['fitted']} pose): mean "
+        f"elevation, against the device's S {where}, fitted at the {mis['fitted']} pose): mean "
         f"{mis['mean']:.1f} mm, largest {mis['max']:.1f} mm."
     )
     for mode, label in (("device", "motors on"), ("springs_only", "springs only")):
@@ -204,6 +235,19 @@ def format_wearer(block: dict[str, Any]) -> list[str]:
 def _para(text: str) -> list[str]:
     """A paragraph of the block, wrapped to 100 columns under a two-space indent."""
     return textwrap.wrap(text, 100, initial_indent="  ", subsequent_indent="    ")
+
+
+def _share(v: float | None) -> str:
+    """'take 24% off' or 'add 12% to' a moment, from a relief in %."""
+    if v is None:
+        return "change nothing measurable in"
+    return f"take {v:.0f}% off" if v >= 0 else f"add {-v:.0f}% to"
+
+
+def _change(v: float | None) -> str:
+    if v is None:
+        return "-"
+    return f"{v:.0f}% less" if v >= 0 else f"{-v:.0f}% more"
 
 
 def _pct_text(v: float | None) -> str:

@@ -20,6 +20,7 @@ import numpy as np
 import viser
 
 from app.core.errors import ExoProtoError
+from app.design.kinematics import forward
 from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.readouts.wearer import PRESSURE_RGB, follow_html, wearer_html
@@ -138,10 +139,17 @@ class WearerPanel:
     def _compute(self, s: PrototypeState) -> tuple:
         d = s.design
         poses = Poses(d, np.radians(s.dtheta_deg))  # one kinematics for the report and the scene
-        doc = wearer_report(d, poses, cuff_set=self.cuff_set)
+        # the device at rest against the arm (elastic cuffs); following the shoulder is the
+        # rigid reading's bound (R0, R1 set from the rhythm), so it is shown rigid
+        coupling = "rigid" if s.follow_shoulder else "elastic"
+        doc = wearer_report(d, poses, cuff_set=self.cuff_set, coupling=coupling)
         limit = float(rom_table(None).elevation_limit_deg(doc["plane_of_elevation_deg"][0]))
-        kin = poses.kinematics
         centre = shoulder.centre_m(d, poses.theta)[0]
+        if coupling == "elastic":  # draw the device where it rests
+            rest = np.radians(doc["equilibrium"]["motors_on"]["dtheta_deg"])
+            kin = forward(d, np.radians(np.asarray(d.theta0_deg)) + rest)
+        else:
+            kin = poses.kinematics
         S, E = kin.S[0], kin.elbow[0]
         u4 = (E - S) / np.linalg.norm(E - S)
         u5 = kin.com_forearm[0] - E
