@@ -21,6 +21,7 @@ from app.core.errors import ExoProtoError
 from app.design.actuators import Catalogue
 from app.design.body import body_height_m, body_mass_kg, fit_to_body
 from app.design.design import SPRING_JOINTS, Design, DesignError
+from app.design.fields import FIELDS
 from app.model.evaluate import Evaluation, evaluate
 from app.springs.catalogue import SpringCatalogue
 from app.ui.scene import Scene
@@ -137,9 +138,14 @@ class PrototypeState:
         try:
             design = self.design.replace(**changes)
         except DesignError as exc:
-            return self._error(section, _explain(exc, self.design))
+            return self._error(section, _explain(exc, self.design, changes))
         new = self._ok(section, design=design, dtheta_deg=_clip(self.dtheta_deg, design))
         return replace(new, body_base=None)
+
+    def with_message(self, section: str, text: str) -> PrototypeState:
+        """The same design and pose, with ``text`` shown in ``section`` (e.g. a number box's
+        text that is not a number)."""
+        return self._error(section, text)
 
     def with_design(self, design: Design) -> PrototypeState:
         """A whole new design (an upload): resets the pose and the ZFL switch."""
@@ -264,14 +270,67 @@ def _clip(dtheta_deg: tuple[float, ...], design: Design) -> tuple[float, ...]:
     return tuple(min(max(v, lo[i]), hi[i]) for i, v in enumerate(dtheta_deg))
 
 
-def _explain(exc: DesignError, kept: Design) -> str:
-    kept_value = getattr(kept, exc.key, None) if not exc.key.startswith("<") else None
+def _explain(exc: DesignError, kept: Design, changes: dict[str, object]) -> str:
+    """Why a change was refused, naming the field that was changed and the range it must lie
+    in with the other values as they are (when one number was changed and another field's
+    rule refused it: b4 too short for the free length d04), and the value kept."""
+    (key, value), *more = changes.items() if changes else ((exc.key, exc.value),)
+    kept_value = getattr(kept, key, None) if not key.startswith("<") else None
     tail = (
-        f" Keeping the last valid value, {exc.key} = {kept_value:g}."
-        if isinstance(kept_value, float)
+        f" Keeping the last valid value, {key} = {kept_value:g}."
+        if isinstance(kept_value, float) and not more
         else " Keeping the last valid design."
     )
-    return f"{exc.key} = {exc.value!r} cannot be used: expected {exc.expected}.{tail}"
+    shown = f"{value:g}" if isinstance(value, float) else repr(value)
+    if more or key == exc.key or not isinstance(value, float) or kept_value is None:
+        bad = f"{exc.value:g}" if isinstance(exc.value, float) else repr(exc.value)
+        return f"{exc.key} = {bad} cannot be used: expected {exc.expected}.{tail}"
+    span = _valid_span(kept, key)
+    where = (
+        f"{key} must lie in {_round_in(span[0], up=True):g} to {_round_in(span[1], up=False):g}"
+        f" {FIELDS[key][0]} with the other values as they are"
+        if span is not None
+        else f"no {key} fits the other values"
+    )
+    rule = f"it breaks {exc.key}'s rule, {exc.expected}"
+    return f"{key} = {shown} cannot be used: {where}; {rule}.{tail}"
+
+
+def _valid_span(design: Design, key: str) -> tuple[float, float] | None:
+    """The values of ``key`` around the design's own that the design accepts, the other
+    fields held (found by bisection within the key's range), or None without a range."""
+    rng = FIELDS.get(key, (None, None, None))[2]
+    v0 = getattr(design, key)
+    if rng is None or not isinstance(v0, float):
+        return None
+
+    def ok(v: float) -> bool:
+        try:
+            design.replace(**{key: v})
+        except DesignError:
+            return False
+        return True
+
+    ends = []
+    for end in (rng.lo, rng.hi):
+        good, bad = v0, float(end)
+        if ok(bad):
+            ends.append(bad)
+            continue
+        for _ in range(40):
+            mid = 0.5 * (good + bad)
+            good, bad = (mid, bad) if ok(mid) else (good, mid)
+        ends.append(good)
+    return ends[0], ends[1]
+
+
+def _round_in(x: float, up: bool, digits: int = 4) -> float:
+    """``x`` to ``digits`` significant digits, rounded towards the inside of a range (up for
+    its low end), so that the figure shown is itself accepted."""
+    if x == 0 or not math.isfinite(x):
+        return x
+    scale = 10 ** (digits - 1 - math.floor(math.log10(abs(x))))
+    return (math.ceil(x * scale) if up else math.floor(x * scale)) / scale
 
 
 # ---- the interface every panel depends on ---------------------------------------------------

@@ -71,6 +71,15 @@ def expected_springs(design: Design, dtheta_deg: Sequence[float]) -> dict[str, s
     return out
 
 
+def _row(label: str) -> str:
+    """XPath of the panel row of the control labelled exactly ``label``."""
+    assert '"' not in label, label  # XPath 1.0 string literals cannot escape quotes
+    return (
+        f'//label[normalize-space(.)="{label}"]'
+        "/ancestor::div[contains(@class,'mantine-Flex-root')][1]/parent::div"
+    )
+
+
 class ExoPage:
     """One browser page on the prototype."""
 
@@ -82,14 +91,23 @@ class ExoPage:
         show_tab(self.page, name)
 
     def number_box(self, label: str) -> Locator:
-        """The number box of the slider (or number field) labelled exactly ``label``."""
-        assert '"' not in label, label  # XPath 1.0 string literals cannot escape quotes
-        lit = f'"{label}"'
+        """The box where the number of the control labelled exactly ``label`` is typed: the
+        typed box laid over a slider (a text box with an empty label in the row before the
+        slider's, app/ui/number_field.py), or the box of a number field without a slider."""
+        row = _row(label)
         return self.page.locator(
-            f"xpath=//label[normalize-space(.)={lit}]"
-            "/ancestor::div[contains(@class,'mantine-Flex-root')][1]"
-            "//input[contains(@class,'NumberInput-input')]"
+            f"xpath={row}/preceding-sibling::div[1][.//label[not(normalize-space())]]"
+            "//input[contains(@class,'TextInput-input')]"
+            f" | {row}[not(.//div[contains(@class,'mantine-Slider-root')])]"
+            "//input[contains(@class,'TextInput-input') or contains(@class,'NumberInput-input')]"
         )
+
+    def slider_value(self, label: str) -> float:
+        """Where the thumb of the slider labelled exactly ``label`` stands (its aria-valuenow)."""
+        thumb = self.page.locator(
+            f"xpath={_row(label)}//div[contains(@class,'mantine-Slider-thumb')]"
+        )
+        return float(thumb.get_attribute("aria-valuenow") or "nan")
 
     def fill(self, label: str, value: float, timeout_s: float = 10.0) -> int:
         """Type ``value`` into the control's number box; wait for the new state; its revision."""

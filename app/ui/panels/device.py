@@ -12,7 +12,9 @@ import viser
 
 from app.core.paths import example
 from app.design.design import Design
+from app.design.fields import FIELDS
 from app.ui.handles import set_value
+from app.ui.number_field import TYPED_STYLE, NumberField
 from app.ui.readouts.common import error_html
 from app.ui.state import AppContext, Guard, PrototypeState, Update
 
@@ -55,17 +57,19 @@ class DevicePanel:
         self.realistic = realistic_values()
         self.h_fields: dict[str, viser.GuiSliderHandle[float]] = {}
         with gui.add_folder("Tool in the hand and device weight"):
+            gui.add_html(TYPED_STYLE)
             key, label, lo, hi, step = PAYLOAD_SLIDER
-            h = gui.add_slider(
-                label,
-                min=lo,
-                max=hi,
-                step=step,
-                initial_value=float(getattr(d, key)),
+            rng = FIELDS[key][2]
+            assert rng is not None
+            self.payload = NumberField(
+                gui, label, name=key, unit="kg", valid=(float(rng.lo), float(rng.hi)),
+                initial=float(d.payload_kg), submit=self._payload, refuse=self._refuse,
+                current=lambda: float(self.ctx.state.design.payload_kg), lock=ctx.lock,
+                slider=(lo, hi, step),
                 hint="A tool or part held in the hand: a point mass at the wrist point Q",
-            )
-            h.on_update(self._payload_cb)
-            self.h_fields[key] = h
+            )  # fmt: skip
+            assert self.payload.h_slider is not None
+            self.h_fields[key] = self.payload.h_slider
             self.h_device = gui.add_dropdown(
                 "Device weight",
                 (PAPER_DEVICE, REALISTIC_DEVICE),
@@ -88,11 +92,11 @@ class DevicePanel:
         self._sent: dict[str, object] = {}
 
     # ---- callbacks --------------------------------------------------------------------------
-    def _payload_cb(self, _event: viser.GuiEvent) -> None:
-        if self._guard:
-            return
-        value = float(self.h_fields["payload_kg"].value)
+    def _payload(self, value: float) -> None:
         self.ctx.apply(lambda s: s.with_design_values("device", payload_kg=value))
+
+    def _refuse(self, note: str) -> None:
+        self.ctx.apply(lambda s: s.with_message("device", note))
 
     def _device_cb(self, _event: viser.GuiEvent) -> None:
         if not self._guard:
@@ -114,9 +118,9 @@ class DevicePanel:
     def update(self, u: Update) -> None:
         s, d = u.new, u.new.design
         label = device_label(d, self.realistic)
+        self.payload.show(float(d.payload_kg))
         if u.sync_all:
             with self._guard:
-                set_value(self.h_fields["payload_kg"], float(d.payload_kg))
                 options: tuple[str, ...] = (PAPER_DEVICE, REALISTIC_DEVICE)
                 if label == CUSTOM_DEVICE:
                     options = (*options, CUSTOM_DEVICE)
@@ -143,7 +147,7 @@ class DevicePanel:
                 self._sent[k] = v
 
     def close(self) -> None:
-        pass
+        self.payload.close()
 
 
 def _device_note(d: Design, label: str) -> str:

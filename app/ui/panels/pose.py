@@ -1,4 +1,4 @@
-"""Pose tab: one slider per joint increment within Table 2's limits, and a reset."""
+"""Pose tab: one slider and typed box per joint increment within Table 2's limits, and a reset."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import math
 import viser
 
 from app.ui.handles import set_value
+from app.ui.number_field import TYPED_STYLE, NumberField
 from app.ui.readouts.common import JOINT_WORDS, error_html
 from app.ui.state import AppContext, Guard, Update
 
@@ -40,17 +41,21 @@ class PosePanel:
         gui = ctx.gui
         d = ctx.state.design
         self.h_joints: list[viser.GuiSliderHandle[float]] = []
+        self.fields: list[NumberField] = []  # each joint's typed box (and its slider)
+        gui.add_html(TYPED_STYLE)
         for i in range(6):
-            h = gui.add_slider(
-                joint_label(i),
-                min=d.dtheta_min_deg[i],
-                max=d.dtheta_max_deg[i],
-                step=0.5,
-                initial_value=0.0,
+            f = NumberField(
+                gui, joint_label(i), name=f"R{i}", unit="°",
+                valid=(d.dtheta_min_deg[i], d.dtheta_max_deg[i]), initial=0.0,
+                submit=self._typed(i), refuse=self._refuse, current=self._in_use(i),
+                lock=ctx.lock, slider=(d.dtheta_min_deg[i], d.dtheta_max_deg[i], 0.5),
                 hint=f"Increment from the initial {d.theta0_deg[i]:g}° (Table 2), degrees",
-            )
-            h.on_update(self._joint_cb(i))
-            self.h_joints.append(h)
+                own_slider=True,
+            )  # fmt: skip
+            assert f.h_slider is not None
+            f.h_slider.on_update(self._joint_cb(i))
+            self.h_joints.append(f.h_slider)
+            self.fields.append(f)
         self.h_error = gui.add_html(error_html(None, "joints-error"))
         reset = gui.add_button("Reset pose", icon=viser.Icon.REFRESH)
         reset.on_click(lambda _: ctx.apply(lambda s: s.reset_pose(), sync="all"))
@@ -59,9 +64,25 @@ class PosePanel:
         def cb(event: viser.GuiEvent) -> None:
             if self._guard:
                 return
+            self.fields[i].slider_moved()
             self.ctx.apply(lambda s: s.with_joint(i, self._read(i)))
 
         return cb
+
+    def _typed(self, i: int):
+        """A number typed into joint ``i``'s box: applied, and every control set from the state
+        (the slider follows the box)."""
+
+        def submit(x: float) -> None:
+            self.ctx.apply(lambda s: s.with_joint(i, x), sync="joints")
+
+        return submit
+
+    def _refuse(self, note: str) -> None:
+        self.ctx.apply(lambda s: s.with_message("joints", note))
+
+    def _in_use(self, i: int):
+        return lambda: float(self.ctx.state.dtheta_deg[i])
 
     def _read(self, i: int) -> float:
         """The slider's value, read under the app's lock as the change is applied: of two
@@ -86,10 +107,15 @@ class PosePanel:
                     set_value(h, target)
                 elif i == self._echo and h.value == target:
                     _resend(h)
+            for i, f in enumerate(self.fields):
+                if u.design_changed:
+                    f.valid = (d.dtheta_min_deg[i], d.dtheta_max_deg[i])
+                f.show(float(s.dtheta_deg[i]))
         self._echo = None
         msg = s.messages.get("joints")
         if msg != u.old.messages.get("joints") or u.sync_all:
             self.h_error.content = error_html(msg, "joints-error")
 
     def close(self) -> None:
-        pass
+        for f in self.fields:
+            f.close()

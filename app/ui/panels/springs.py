@@ -17,6 +17,7 @@ from app.core.errors import CatalogueError
 from app.design.fields import FIELDS, RULE_KEYS
 from app.springs.catalogue import SPRINGS_PATH, default_catalogue, parse_spring_catalogue
 from app.ui.handles import set_value
+from app.ui.number_field import TYPED_STYLE, NumberField
 from app.ui.readouts.common import error_html
 from app.ui.readouts.springs import catalogue_html, spring_part_html
 from app.ui.state import AppContext, Guard, Update
@@ -47,14 +48,16 @@ class SpringsPanel:
         self.ctx = ctx
         self._guard = Guard()
         gui = ctx.gui
-        d = ctx.state.design
-        # slider or number box of each design field (b1 ... k5, cable1 ...)
-        self.h_fields: dict[str, viser.GuiSliderHandle[float] | viser.GuiNumberHandle[float]] = {}
+        # each design field's typed box and slider (b1 ... d05) or typed box (k*, cable*,
+        # rules); h_fields: the slider, or the field for a box alone (tests set their values)
+        self.fields: dict[str, NumberField] = {}
+        self.h_fields: dict[str, viser.GuiSliderHandle[float] | NumberField] = {}
         self.h_part: dict[str, viser.GuiTextHandle] = {}  # part number typed, per spring
         self.h_fit: dict[str, viser.GuiButtonHandle] = {}
         self.h_ideal: dict[str, viser.GuiButtonHandle] = {}
         self.h_part_info: dict[str, viser.GuiHtmlHandle] = {}
         self.h_errors: dict[str, viser.GuiHtmlHandle] = {}  # per spring; h_error: the others
+        gui.add_html(TYPED_STYLE)
         self.h_zfl = gui.add_checkbox(
             "Zero-free-length springs (d0 = 0)",
             initial_value=False,
@@ -64,20 +67,9 @@ class SpringsPanel:
         for joint, fields in SPRING_SLIDERS.items():
             with gui.add_folder(f"Spring at {joint}"):
                 for key, label, lo, hi, step in fields:
-                    v = d.spring(joint)[2] if key.startswith("d0") else getattr(d, key)
-                    h = gui.add_slider(label, min=lo, max=hi, step=step, initial_value=float(v))
-                    h.on_update(self._field_cb(key, h))
-                    self.h_fields[key] = h
+                    self._field(key, label, slider=(lo, hi, step))
                 n = joint[1]
-                hk = gui.add_number(
-                    f"k{n} override, N/mm (0 = synthesised)",
-                    initial_value=0.0,
-                    min=0.0,
-                    max=100.0,
-                    step=0.001,
-                )
-                hk.on_update(self._field_cb("k" + n, hk, zero_is_none=True))
-                self.h_fields["k" + n] = hk
+                self._field("k" + n, f"k{n} override, N/mm (0 = synthesised)", valid=(0.0, 100.0))
                 # this spring's errors, next to its controls (not under the whole tab)
                 self.h_errors[joint] = gui.add_html(error_html(None, f"springs-error-{joint}"))
                 self._part_controls(joint)
@@ -94,14 +86,8 @@ class SpringsPanel:
         with gui.add_folder("Installation rules (catalogue springs)", expand_by_default=False):
             # each rule a design key, range from the field table
             for key in RULE_KEYS:
-                unit, words, rng = FIELDS[key]
-                assert rng is not None  # the table gives every rule a range
-                h_rule = gui.add_number(
-                    f"{key}, {unit}", initial_value=float(getattr(d, key)), min=rng.lo,
-                    max=rng.hi, step=0.005 if unit in ("-", "kg") else 0.5, hint=words,
-                )  # fmt: skip
-                h_rule.on_update(self._field_cb(key, h_rule))
-                self.h_fields[key] = h_rule
+                unit, words, _ = FIELDS[key]
+                self._field(key, f"{key}, {unit}", hint=words)
         self.h_error = gui.add_html(error_html(None, "springs-error"))
 
     def _part_controls(self, joint: str) -> None:
@@ -116,26 +102,54 @@ class SpringsPanel:
         )
         self.h_fit[joint] = gui.add_button(f"Fit this part at {joint}", icon=viser.Icon.CHECK)
         self.h_fit[joint].on_click(self._fit_cb(joint))
-        hc = gui.add_number(
-            f"cable{n} · cable in line, mm", initial_value=0.0, min=0.0, max=CABLE_MAX_MM, step=0.5
-        )
-        hc.on_update(self._field_cb("cable" + n, hc))
-        self.h_fields["cable" + n] = hc
+        self._field("cable" + n, f"cable{n} · cable in line, mm", valid=(0.0, CABLE_MAX_MM))
         self.h_ideal[joint] = gui.add_button(
             f"Use an idealised spring at {joint} (same k, d0)", icon=viser.Icon.ARROW_BACK_UP
         )
         self.h_ideal[joint].on_click(self._ideal_cb(joint))
         self.h_part_info[joint] = gui.add_html("")
 
-    def _field_cb(self, key: str, h, zero_is_none: bool = False):
-        def cb(_event: viser.GuiEvent) -> None:
-            if self._guard:
-                return
-            value = float(h.value)
-            v = (value or None) if zero_is_none else value
-            self.ctx.apply(lambda s: s.with_design_values(_section(key), **{key: v}))
+    def _field(
+        self,
+        key: str,
+        label: str,
+        slider: tuple[float, float, float] | None = None,
+        valid: tuple[float, float] | None = None,
+        hint: str | None = None,
+    ) -> None:
+        """The typed box (and slider) of design field ``key``; a 0 typed into a k box means
+        "synthesised" (None)."""
+        rng = FIELDS[key][2]
+        if valid is None:
+            assert rng is not None  # every field without its own range has one in the table
+            valid = (float(rng.lo), float(rng.hi))
+        section = _section(key)
 
-        return cb
+        def submit(x: float) -> None:
+            v = (x or None) if key.startswith("k") else x
+            self.ctx.apply(lambda s: s.with_design_values(section, **{key: v}))
+
+        def refuse(note: str) -> None:
+            self.ctx.apply(lambda s: s.with_message(section, note))
+
+        f = NumberField(
+            self.ctx.gui, label, name=key, unit=FIELDS[key][0], valid=valid,
+            initial=self._in_use(key), submit=submit, refuse=refuse,
+            current=lambda: self._in_use(key), lock=self.ctx.lock, slider=slider, hint=hint,
+        )  # fmt: skip
+        self.fields[key] = f
+        self.h_fields[key] = f.h_slider if f.h_slider is not None else f
+
+    def _in_use(self, key: str) -> float:
+        """The value the model uses for field ``key`` (a part's equivalent d0 and k; 0 for a
+        k left to the synthesis)."""
+        d = self.ctx.state.design
+        joint = "R" + key[-1]
+        spring_key = key not in RULE_KEYS and key.startswith(("d0", "k"))
+        if spring_key and (key.startswith("d0") or d.spring_part(joint)[0] is not None):
+            return float(d.spring(joint)[2 if key.startswith("d0") else 3])
+        v = getattr(d, key)
+        return 0.0 if v is None else float(v)
 
     def _zfl_cb(self, _event: viser.GuiEvent) -> None:
         if self._guard:
@@ -210,25 +224,18 @@ class SpringsPanel:
                 for joint in SPRING_SLIDERS:
                     part = d.spring_part(joint)[0]
                     set_value(self.h_part[joint], "" if part is None else part.part)
+        for key, f in self.fields.items():  # every box and slider: the value in use
+            f.show(self._in_use(key))
         if u.sync_all:
             with self._guard:
-                for key, h in self.h_fields.items():
-                    joint = "R" + key[-1]
-                    if key in RULE_KEYS:
-                        v = getattr(d, key)
-                    elif key.startswith(("d0", "k")) and d.spring_part(joint)[0] is not None:
-                        v = d.spring(joint)[2 if key.startswith("d0") else 3]
-                    else:
-                        v = getattr(d, key)
-                    set_value(h, 0.0 if v is None else float(v))
                 for joint in SPRING_SLIDERS:
                     n = joint[1]
                     part = d.spring_part(joint)[0]
                     set_value(self.h_part[joint], "" if part is None else part.part)
                     has = part is not None
-                    self.h_fields["d0" + n].disabled = s.zfl or has  # the part gives d0, k
-                    self.h_fields["k" + n].disabled = has
-                    self.h_fields["cable" + n].disabled = not has
+                    self.fields["d0" + n].disabled = s.zfl or has  # the part gives d0, k
+                    self.fields["k" + n].disabled = has
+                    self.fields["cable" + n].disabled = not has
                     self.h_ideal[joint].visible = has
                 set_value(self.h_zfl, s.zfl)
         if u.sync_all or u.design_changed or u.new.design.catalogue is not u.old.design.catalogue:
@@ -246,7 +253,8 @@ class SpringsPanel:
                 h_msg.content = error_html(msgs[f"springs/{joint}"], f"springs-error-{joint}")
 
     def close(self) -> None:
-        pass
+        for f in self.fields.values():
+            f.close()
 
 
 def _section(key: str) -> str:
