@@ -5,10 +5,13 @@ The box is a text box read on the server by ``app.ui.typed.read_number`` (why no
 number box: see that module). A slider's own number box is hidden and the typed box is laid
 over its place (``TYPED_STYLE``), so that a slider keeps one row.
 
-The control being edited is left as the user has it while they type or drag (a refused "1"
-on the way to "150" must not be snapped back under their fingers); once they pause for
-``RESTORE_S`` it shows the value in use again, and a text that never became a number is
-refused then, with a note. The other control of the pair shows the value in use at once.
+A typed number is read once the user pauses for ``RESTORE_S``: read at each keystroke,
+"999" would first set 9 (a valid d04) and then be refused, keeping 9, a value nobody meant,
+and a refused "1" on the way to "150" would be snapped back under the user's fingers. Then
+the number is applied, or the text refused with a note, and the box shows the value in use.
+A slider applies its value at once (a drag is live); a value the model refused leaves the
+thumb where the user has it until the same pause, then it goes back. The other control of
+the pair shows the value in use at once.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from app.ui.handles import set_value
 from app.ui.state import Guard
 from app.ui.typed import format_number, read_number, shown_equals
 
-RESTORE_S = 1.0  # the pause after the last keystroke or slider move that puts the value back
+RESTORE_S = 0.6  # the pause after the last keystroke or slider move: read, then put back
 
 # The typed box of a slider is a text box with an empty label, placed just before the slider's
 # row: it takes no room of its own and sits where the slider's (hidden) number box was. The
@@ -96,14 +99,8 @@ class NumberField:
 
     # ---- the user's edits -------------------------------------------------------------------
     def _box_cb(self, _event: viser.GuiEvent) -> None:
-        if self._guard:
-            return
-        typed = read_number(self.h_box.value)
-        self._restore_later("box")
-        if typed.value is not None:
-            self._submit(typed.value)
-        elif typed.error is not None:
-            self._refuse(self.note(typed.error))
+        if not self._guard:
+            self._restore_later("box")  # read at the pause (see the module's docstring)
 
     def _slider_cb(self, _event: viser.GuiEvent) -> None:
         if self._guard:
@@ -142,16 +139,26 @@ class NumberField:
             self._timer = None
 
     def _restore(self) -> None:
+        """The pause after an edit: a typed text is applied or refused; then every control
+        shows the value in use."""
         with self._lock:
             if self._closed:
                 return
             self._timer = None
-            left = read_number(self.h_box.value)
-            was = self._editing
-            self._editing = None
-            if was == "box" and left.pending and self.h_box.value.strip():
-                self._refuse(self.note(f"{self.h_box.value.strip()!r} is not a number"))
+            was, self._editing = self._editing, None
+            if was == "box":
+                self._read_box()
             self.show(self._current())
+
+    def _read_box(self) -> None:
+        text = self.h_box.value
+        typed = read_number(text)
+        if typed.value is not None:
+            self._submit(typed.value)
+        elif typed.error is not None:
+            self._refuse(self.note(typed.error))
+        elif text.strip():  # the start of a number, left unfinished
+            self._refuse(self.note(f"{text.strip()!r} is not a number"))
 
     def show(self, value: float) -> None:
         """Show ``value`` (the value in use) in the controls not being edited now."""
@@ -176,8 +183,13 @@ class NumberField:
 
     @value.setter
     def value(self, x: float) -> None:
-        """Type ``x`` into the box, as a browser would (the change is applied)."""
-        set_value(self.h_box, format_number(float(x)))
+        """Type ``x`` into the box and pause, as a user would: applied now (tests, scripts)."""
+        with self._lock:
+            self._cancel()
+            with self._guard:
+                set_value(self.h_box, format_number(float(x)))
+            self._editing = "box"
+            self._restore()
 
     @property
     def disabled(self) -> bool:

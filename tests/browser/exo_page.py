@@ -93,12 +93,13 @@ class ExoPage:
     def number_box(self, label: str) -> Locator:
         """The box where the number of the control labelled exactly ``label`` is typed: the
         typed box laid over a slider (a text box with an empty label in the row before the
-        slider's, app/ui/number_field.py), or the box of a number field without a slider."""
+        slider's, app/ui/number_field.py), or the control's own box (a typed box without a slider,
+        or the number box of a viser slider that has no typed box, such as the movement's time)."""
         row = _row(label)
         return self.page.locator(
             f"xpath={row}/preceding-sibling::div[1][.//label[not(normalize-space())]]"
             "//input[contains(@class,'TextInput-input')]"
-            f" | {row}[not(.//div[contains(@class,'mantine-Slider-root')])]"
+            f" | {row}[not(preceding-sibling::div[1][.//label[not(normalize-space())]])]"
             "//input[contains(@class,'TextInput-input') or contains(@class,'NumberInput-input')]"
         )
 
