@@ -147,8 +147,9 @@ class SpringsPanel:
         joint = "R" + key[-1]
         spring_key = key not in RULE_KEYS and key.startswith(("d0", "k"))
         if spring_key and (key.startswith("d0") or d.spring_part(joint)[0] is not None):
-            return float(d.spring(joint)[2 if key.startswith("d0") else 3])
-        v = getattr(d, key)
+            v = d.spring(joint)[2 if key.startswith("d0") else 3]
+        else:
+            v = getattr(d, key)
         return 0.0 if v is None else float(v)
 
     def _zfl_cb(self, _event: viser.GuiEvent) -> None:
