@@ -7,14 +7,9 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from app.cli.common import CliError, add_design, design_from_args
 from app.design.design import Design
-
-if TYPE_CHECKING:  # imported by the command when it runs
-    from app.studies.optimize import OptimisationResult
-    from app.studies.optimize_parts import PartsResult
 
 NAME = "optimize-springs"
 HELP = "choose catalogue springs (part, adjuster, b, c) for the tasks; --ideal: b, c, d0, k"
@@ -69,39 +64,37 @@ def register(sub) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> None:
     from app.io.optimiser import format_optimiser_summary, optimiser_summary
     from app.io.trajectory import task_poses
-    from app.studies.optimize import optimise_springs
-    from app.studies.optimize_parts import PartBounds, optimise_spring_parts
+    from app.studies.spring_optimiser import optimise
 
     design = design_from_args(args)
     out = Path(args.out)
     if out.suffix.lower() != ".json":
         raise CliError(f"--out {out} is invalid: expected a .json design file")
     tasks = task_poses(design, args.tasks)
-    if args.ideal:
-        if args.max_force is not None or args.max_length is not None or args.robust or args.nominal:
-            raise CliError(
-                "--max-force/--max-length/--robust/--nominal with --ideal is invalid: expected "
-                "them with "
-                "catalogue parts (without --ideal); an idealised spring has no maximum load or "
-                "length and no stock tolerance"
-            )
-
-        def progress_ideal(fraction: float) -> None:
-            print(f"  optimising idealised springs ... {fraction:.0%}", file=sys.stderr, flush=True)
-
-        result: OptimisationResult | PartsResult = optimise_springs(
-            design, tasks, objective=args.objective, progress=progress_ideal
+    if args.ideal and (
+        args.max_force is not None or args.max_length is not None or args.robust or args.nominal
+    ):
+        raise CliError(
+            "--max-force/--max-length/--robust/--nominal with --ideal is invalid: expected "
+            "them with catalogue parts (without --ideal); an idealised spring has no maximum "
+            "load or length and no stock tolerance"
         )
-    else:
-        bounds = PartBounds(max_force_n=args.max_force, max_length_mm=args.max_length)
 
-        def progress(joint: str, fraction: float) -> None:
-            print(f"  choosing parts: {joint} ... {fraction:.0%}", file=sys.stderr, flush=True)
+    def progress(what: str, fraction: float) -> None:
+        print(f"  {what} ... {fraction:.0%}", file=sys.stderr, flush=True)
 
-        mode = "nominal" if args.nominal else "untuned" if args.robust else "tuned"
-        result = optimise_spring_parts(
-            design, tasks, args.objective, bounds, progress=progress, mode=mode
-        )
+    # the one optimiser, the browser's too (app.studies.spring_optimiser): parts by default
+    mode = "nominal" if args.nominal else "untuned" if args.robust else None
+    result = optimise(
+        design,
+        tasks,
+        args.objective,
+        ideal=args.ideal,
+        max_force_n=args.max_force,
+        max_length_mm=args.max_length,
+        mode=mode,
+        progress=progress,
+    )
     result.design.save(out)
     # the proof is a fresh evaluation of the written file, not the optimiser's own figures
     written = Design.load(out, design.catalogue)

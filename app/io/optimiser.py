@@ -25,7 +25,7 @@ def optimiser_summary(
     """The optimiser's result judged by fresh evaluations of ``after`` (the design read back
     from the written file), not by the optimiser's own figures: per spring the chosen part or
     idealised figures, b, c, the objective before and after (N*mm), the whole-range check and
-    the stock-tolerance worst case."""
+    the stock-tolerance worst case; ``idealised``: the springs without a catalogue part."""
     ev0, ev1 = evaluate(before, tasks), evaluate(after, tasks)
     checks = spring_table_dict(after)
     tol = tolerance_dict(after, tasks)
@@ -51,7 +51,8 @@ def optimiser_summary(
                 "tolerance_worst_peak_nmm": tol["joints"][joint]["worst_nmm"],
             }
         )
-    return {"objective": objective, "springs": rows, "tolerance": tol}
+    idealised = [r["joint"] for r in rows if r["part"] is None]
+    return {"objective": objective, "springs": rows, "idealised": idealised, "tolerance": tol}
 
 
 def format_optimiser_summary(summary: dict[str, Any], tasks_label: str, n_poses: int) -> str:
@@ -61,6 +62,11 @@ def format_optimiser_summary(summary: dict[str, Any], tasks_label: str, n_poses:
         f"  {'spring':<7}{'part':<17}{'cable mm':>9}{'b mm':>8}{'c mm':>7}{'d0 mm':>8}"
         f"{'k N/mm':>8}{'before N*mm':>12}{'after N*mm':>11}{'change':>8}",
     ]
+    if summary["idealised"]:
+        lines.append(
+            f"  IDEALISED: {', '.join(summary['idealised'])} (no catalogue part: the paper's law "
+            "F = k (d - d0), no installation rule applied; choose parts to build them)"
+        )
     for r in summary["springs"]:
         cable = f"{r['cable_mm']:.1f}" if r["part"] else "-"
         lines.append(
