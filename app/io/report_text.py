@@ -12,10 +12,17 @@ from app.io.spring_table import format_spring_table, format_tolerance
 from app.studies.sizing import motor_word
 
 
+def spring_kind_words(part: str | None) -> str:
+    """What a spring is, in the report's words: "part ES-2.50-22.5-9" or "idealised"."""
+    return "idealised: no catalogue part" if part is None else f"part {part}"
+
+
 def format_report(rep: dict[str, Any]) -> str:
     """Plain-text rendering of :func:`report`."""
     lines = ["Spring stiffness (N/mm):"]
-    lines += [f"  {k} = {v:.4f}" for k, v in rep["stiffness_n_per_mm"].items()]
+    # each spring says what it is: a catalogue part, or an idealised spring (the paper's law)
+    what = {"k" + r["joint"][1]: spring_kind_words(r["part"]) for r in rep["springs"]}
+    lines += [f"  {k} = {v:.4f}  ({what[k]})" for k, v in rep["stiffness_n_per_mm"].items()]
     lines.append("")
     lines.append("Maxima over each movement, N*mm (holding = no springs; balanced = after springs)")
     lines.append("  movement  torque     " + "".join(f"{j:>9}" for j in JOINTS))

@@ -77,6 +77,13 @@ def tolerance_dict(design: Design, dtheta_rad: np.ndarray) -> dict[str, Any]:
     }
 
 
+def verdict_words(row: dict[str, Any]) -> str:
+    """What a check of :func:`spring_check_dict` found, said after its outcome word."""
+    if row["outcome"] == RULE_BROKEN:
+        return row["words"] + ", but not every installation rule is met"
+    return row["words"]
+
+
 def format_spring_table(rows: list[dict[str, Any]]) -> list[str]:
     """Text lines of :func:`spring_table_dict`."""
     lines = [
@@ -97,10 +104,7 @@ def format_spring_table(rows: list[dict[str, Any]]) -> list[str]:
             f"{r['free_length_mm']:7.1f}{r['length_min_mm']:7.1f}-{r['length_max_mm']:<6.1f}"
             f"{r['force_min_n']:7.1f}-{r['force_max_n']:<6.1f}  {', '.join(margins)}"
         )
-        words = r["words"]
-        if r["outcome"] == RULE_BROKEN:
-            words += ", but not every installation rule is met"
-        lines.append(f"  {'':<7}{r['verdict']}: {words}")
+        lines.append(f"  {'':<7}{r['verdict']}: {verdict_words(r)}")
         for rule in r.get("broken_rules", []):
             lines.append(f"  {'':<7}RULE NOT MET: {rule}")
         for rule in r.get("binding_rules", []):

@@ -125,15 +125,20 @@ def spring_table(ev: Evaluation, row: int = 0) -> str:
         tag = "" if source == "synthesised" else " (set)"
         if part is not None:
             source, tag = f"the rate of catalogue part {part.part}", ""
+        # what the spring is, on every spring: a catalogue part, or an idealised spring
+        kind, title = ("idealised", "no catalogue part") if part is None else ("part", part.part)
         out.append(
-            f'<tr><td class="l"><b>{j}</b></td>'
+            f'<tr><td class="l"><b>{j}</b> <span data-testid="kind-{j}" '
+            f'title="{html.escape(title)}" style="opacity:0.75">{kind}</span></td>'
             f'<td data-testid="k-{j}" title="{html.escape(source)}">{k[n]:.3f} N/mm{tag}</td>'
             f'<td data-testid="d-{j}">{d[n]:.1f} mm</td><td>{d0[n]:.1f} mm</td>'
             f'<td data-testid="force-{j}">{abs(f[n]):.1f} N {state}</td></tr>'
         )
     out.append("</table>")
     out.append(
-        '<p class="exo-note">In the scene each spring is a line from its anchor to the link: '
+        '<p class="exo-note">Idealised: the paper\'s spring law F = k (d − d0) at any length, no '
+        "catalogue part (choose one on the Springs tab to check a real spring). "
+        "In the scene each spring is a line from its anchor to the link: "
         '<span style="color:#e03131">red</span> = stretched (pulling), '
         '<span style="color:#228be6">blue</span> = compressed, grey = at rest.</p>'
     )
