@@ -94,8 +94,9 @@ def test_optimiser_apply_and_undo(app):
         "'", '"'
     )
     app.tools.apply()
-    assert app.state.design.k4 == pytest.approx(res.design.k4)
-    assert app.state.design.b1 == pytest.approx(res.design.b1)
+    # every spring key (catalogue parts by default: part, adjuster, b, c) is the result's
+    assert app.state.design == res.design and app.state.design != before
+    assert app.state.design.spring_part("R4")[0] is not None
     # readouts follow the optimised springs
     ev = evaluate(app.state.design, np.radians(app.state.dtheta_deg))
     assert _balanced_nmm(app, "R4") == pytest.approx(ev.balanced[0, 4] * 1e3, abs=0.5)

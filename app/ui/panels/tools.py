@@ -1,4 +1,8 @@
-"""Design tools tab: the spring optimiser (apply / undo) and motor sizing."""
+"""Design tools tab: the spring optimiser (apply / undo) and motor sizing.
+
+The optimiser is the CLI's (app.studies.spring_optimiser.optimise, the same defaults: catalogue
+parts within the installation rules; idealised springs only when picked, and then labelled so),
+and its result is judged as the CLI judges it (app.io.optimiser.optimiser_summary)."""
 
 from __future__ import annotations
 
@@ -8,21 +12,32 @@ from viser import uplot
 
 from app.core.errors import ExoProtoError
 from app.design.design import Design
+from app.io.optimiser import optimiser_summary
+from app.io.spring_table import verdict_words
 from app.io.trajectory import task_poses
 from app.model.evaluate import evaluate
 from app.model.springs import stiffness_n_per_mm
 from app.studies.movements import paper_movements
-from app.studies.objectives import objective_value
-from app.studies.optimize import OptimisationResult, optimise_springs
 from app.studies.sizing import motor_verdict
+from app.studies.spring_optimiser import SpringOptimisation, optimise
 from app.ui.jobs import Jobs
 from app.ui.readouts.common import NMM_PER_NM, y_axis_size
-from app.ui.readouts.tools import optimiser_error_html, optimiser_result_html, sizing_html
+from app.ui.readouts.tools import (
+    optimiser_error_html,
+    optimiser_result_html,
+    sizing_html,
+)
 from app.ui.state import AppContext, Update
 
-SPRING_KEYS = ("b1", "c1", "d01", "k1", "b4", "c4", "d04", "k4", "b5", "c5", "d05", "k5")
+# what the optimiser sets: every spring's mounting, free length, rate, part and adjuster
+SPRING_KEYS = tuple(f"{k}{n}" for n in "145" for k in ("b", "c", "d0", "k", "part", "cable"))
 TASKS = {"Mov 1-3 (Table 3)": "movements", "Workspace (wearable poses)": "workspace"}
 OBJECTIVES = {"Worst case (peak)": "max", "Average (RMS)": "rms"}
+# the CLI's default first (catalogue parts); idealised only when picked (the CLI's --ideal)
+KINDS = {
+    "Catalogue parts (installation rules)": "parts",
+    "Idealised springs (b, c, d0, k)": "ideal",
+}
 
 
 class DesignTools:
@@ -31,14 +46,19 @@ class DesignTools:
     def __init__(self, ctx: AppContext):
         self.ctx = ctx
         gui = ctx.gui
-        self.result: OptimisationResult | None = None
+        self.result: SpringOptimisation | None = None
         self.before: Design | None = None  # the design "undo" returns to
         self.jobs = Jobs()
         with gui.add_folder("Spring optimiser"):
             gui.add_markdown(
-                "Chooses b, c, d0 and k of the three springs to minimise the motor torque "
-                "left at R1, R4, R5. Bounds: b ≤ 90% of its link, c 10–60 mm, d0 ≥ the "
-                "paper's value; springs stay stretched."
+                "Chooses the three springs to minimise the motor torque left at R1, R4, R5, "
+                "as `optimize-springs` does: by default a catalogue part, its adjuster and "
+                "b, c of each, within the installation rules (Springs tab), ranked by the worst "
+                "case over the stock tolerances; idealised springs (b, c, d0, k, no part) only "
+                "when picked."
+            )
+            self.h_kind = gui.add_dropdown(
+                "Spring type", tuple(KINDS), initial_value=tuple(KINDS)[0]
             )
             self.h_tasks = gui.add_dropdown("Task set", tuple(TASKS), initial_value=tuple(TASKS)[0])
             self.h_obj = gui.add_dropdown(
@@ -91,44 +111,60 @@ class DesignTools:
         with self.ctx.lock:
             design = self.ctx.state.design
         tasks = task_poses(design, TASKS[self.h_tasks.value])
-        result = optimise_springs(
-            design, tasks, objective=OBJECTIVES[self.h_obj.value], progress=self.job.progress
+        objective = OBJECTIVES[self.h_obj.value]
+        result = optimise(
+            design,
+            tasks,
+            objective,
+            ideal=KINDS[self.h_kind.value] == "ideal",
+            progress=lambda _what, fraction: self.job.progress(fraction),
         )
-        return design, result, tasks
+        # judged as the CLI judges its written file: a fresh evaluation, not the optimiser's
+        summary = optimiser_summary(design, result.design, tasks, objective)
+        return design, result, tasks, summary
 
     def _done(self, out: tuple) -> None:
-        design, result, tasks = out
+        design, result, tasks, summary = out
         self.result = result
-        self.h_result.content = self._result_html(design, result, tasks)
+        self.h_result.content = self._result_html(design, result, summary, len(tasks))
         self.h_apply.disabled = False
-        self._plot(design, result.design)
+        self._plot(design, result.design, result.idealised)
 
-    def _result_html(self, design: Design, result: OptimisationResult, tasks) -> str:
+    def _result_html(
+        self, design: Design, result: SpringOptimisation, summary: dict, n_tasks: int
+    ) -> str:
         label = "peak" if result.objective == "max" else "RMS"
-        # a fresh evaluation of both designs, not the optimiser's own figures
-        before = evaluate(design, tasks).balanced * NMM_PER_NM
-        after = evaluate(result.design, tasks).balanced * NMM_PER_NM
         k_now = stiffness_n_per_mm(design)
-        rows = []
-        for n, s in enumerate(result.springs):
-            col = int(s.joint[1])
-            b0, c0, d00, _ = design.spring(s.joint)
+        rows, notes = [], []
+        for n, s in enumerate(summary["springs"]):
+            joint = s["joint"]
+            b0, c0, d00, _ = design.spring(joint)
+            check = s["check"]
             rows.append(
                 {
-                    "joint": s.joint,
-                    "b": (b0, s.b_mm),
-                    "c": (c0, s.c_mm),
-                    "d0": (d00, s.d0_mm),
-                    "k": (k_now[n], s.k_n_per_mm),
-                    "motor": (
-                        objective_value(before[:, col], result.objective),
-                        objective_value(after[:, col], result.objective),
-                    ),
+                    "joint": joint,
+                    "b": (b0, s["b_mm"]),
+                    "c": (c0, s["c_mm"]),
+                    "d0": (d00, s["d0_mm"]),
+                    "k": (k_now[n], s["k_n_per_mm"]),
+                    "motor": (s["before_nmm"], s["after_nmm"]),
+                    "part": s["part"],
+                    "cable": s["cable_mm"],
+                    "verdict": check["verdict"],
+                    "outcome": check["outcome"],
+                    "words": verdict_words(check),
                 }
             )
-        return optimiser_result_html(rows, label, len(tasks))
+            if s["after_nmm"] > s["before_nmm"]:
+                what = "idealised spring" if result.idealised else "spring within the rules"
+                notes.append(
+                    f"{joint}: no {what} does better than the current one "
+                    f"({s['after_nmm']:.0f} against {s['before_nmm']:.0f} N·mm): the result is "
+                    "the best one found, not an improvement."
+                )
+        return optimiser_result_html(rows, label, n_tasks, result.idealised, notes)
 
-    def _plot(self, current: Design, optimised: Design) -> None:
+    def _plot(self, current: Design, optimised: Design, idealised: bool) -> None:
         mov = paper_movements()["mov3"]
         idx = np.linspace(0, len(mov) - 1, 200).round().astype(int)
         ev0 = evaluate(current, mov.dtheta_rad[idx])
@@ -144,6 +180,9 @@ class DesignTools:
             if h.axes != axes:
                 h.axes = axes
             h.data = (mov.t_s[idx], *lines)
+            name = "optimised, idealised" if idealised else "optimised, parts"
+            if h.series[3]["label"] != name:
+                h.series = (*h.series[:3], {**h.series[3], "label": name})
             h.visible = True
 
     def apply(self) -> None:

@@ -41,7 +41,7 @@ def spring_part_html(design: Design, joint: str) -> str:
 
 # The verdict line under a spring's table: its colour and sentence by the check's outcome (the
 # word itself is parts.outcome_word's, the same as the report's)
-_VERDICT_COLOURS = {PASSED: LEVEL_COLOURS["ok"], WARNED: RANGE_WARNING_HEX,
+VERDICT_COLOURS = {PASSED: LEVEL_COLOURS["ok"], WARNED: RANGE_WARNING_HEX,
                     RULE_BROKEN: OUT_OF_SPAN_HEX, FAILED: OUT_OF_SPAN_HEX}  # fmt: skip
 
 
@@ -64,7 +64,7 @@ def verdict_html(chk: SpanCheck) -> str:
     mark = "" if outcome == PASSED else "⚠ "
     return (
         f'<div data-testid="verdict-{chk.joint}" data-outcome="{outcome}" '
-        f'style="color:{_VERDICT_COLOURS[outcome]}">{mark}{outcome_word(chk)}: '
+        f'style="color:{VERDICT_COLOURS[outcome]}">{mark}{outcome_word(chk)}: '
         f"{html.escape(what)}.</div>"
     )
 

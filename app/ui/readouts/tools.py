@@ -3,40 +3,84 @@
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
 
 from app.studies.sizing import motor_level, motor_word
 from app.ui.readouts.common import LEVEL_COLOURS, NMM_PER_NM, STYLE
+from app.ui.readouts.spans import RANGE_WARNING_HEX
+from app.ui.readouts.springs import VERDICT_COLOURS
 
 
 def optimiser_error_html(error: str) -> str:
     return f'<div data-testid="optimiser-result" style="color:#e03131">⚠ {html.escape(error)}</div>'
 
 
-def optimiser_result_html(rows: list[dict], label: str, n_tasks: int) -> str:
-    """Current -> optimised springs. Each row: joint, b, c, d0, k pairs (before, after) in mm
-    and N/mm, and the motor figure before and after, N*mm.
-
-    Two lines a spring (its current values, then the optimised ones with the motor figure's
-    change), one number a cell: the table fits the panel's width (about 380 px at 1280x800)."""
-    cells = []
-    for r in rows:
-        (b0, b1), (c0, c1), (d0, d1), (k0, k1) = r["b"], r["c"], r["d0"], r["k"]
-        fb, fa = r["motor"]
-        cells.append(
-            f"<tr><td class='l'><b>{r['joint']}</b> current</td>"
-            f"<td>{b0:.0f}</td><td>{c0:.0f}</td><td>{d0:.0f}</td><td>{k0:.2f}</td>"
-            f"<td>{fb:.0f}</td></tr>"
-            f"<tr style='border-bottom:1px solid #8882'><td class='l'>→ optimised</td>"
-            f"<td>{b1:.0f}</td><td>{c1:.0f}</td><td>{d1:.0f}</td><td>{k1:.2f}</td>"
-            f"<td data-testid='opt-{r['joint']}'><b>{fa:.0f}</b> ({(fa - fb) / fb:+.0%})</td></tr>"
+def optimiser_kind_html(idealised: bool) -> str:
+    """What the optimiser chose the springs as, said above its result (and before it runs)."""
+    if idealised:
+        return (
+            f'<div data-testid="optimiser-kind" data-kind="ideal" style="font-size:0.85em;'
+            f'color:{RANGE_WARNING_HEX}">⚠ <b>Idealised springs</b>: no catalogue part and no '
+            "installation rule (the CLI's <code>optimize-springs --ideal</code>). The paper's "
+            "law F = k (d − d0) at any length and force: choose parts to build them.</div>"
         )
     return (
-        f"{STYLE}<table class='exo-t' data-testid='optimiser-result'><tr><th class='l'>Spring"
-        "</th><th>b mm</th><th>c mm</th><th>d0 mm</th><th>k N/mm</th>"
-        f"<th>{label} motor<br>N·mm</th></tr>{''.join(cells)}</table>"
+        '<div data-testid="optimiser-kind" data-kind="parts" style="font-size:0.85em">'
+        "<b>Catalogue parts</b> within the installation rules (the CLI's "
+        "<code>optimize-springs</code>, its defaults).</div>"
+    )
+
+
+def optimiser_result_html(
+    rows: list[dict], label: str, n_tasks: int, idealised: bool, notes: Sequence[str] = ()
+) -> str:
+    """Current -> optimised springs. Each row: joint; b, c, d0, k pairs (before, after) in mm
+    and N/mm; the motor figure before and after, N*mm; ``part`` the chosen part number (None:
+    idealised) and ``cable`` its adjuster setting, mm; ``verdict`` (the outcome word, "OK" only
+    on a passed check: app.springs.parts.outcome_word), ``outcome`` and ``words`` of the
+    chosen spring's check over its joint's whole range. ``idealised``: the run's kind, said
+    in the heading and on every optimised row; ``notes``: lines said under the table.
+
+    Three lines a spring (its current values; the optimised ones with the motor figure's
+    change; what the optimised spring is and how its check came out), one number a cell: the
+    table fits the panel's width (about 380 px at 1280x800)."""
+    cells = []
+    arrow = "→ idealised" if idealised else "→ optimised"
+    for r in rows:
+        j = r["joint"]
+        (b0, b1), (c0, c1), (d0, d1), (k0, k1) = r["b"], r["c"], r["d0"], r["k"]
+        fb, fa = r["motor"]
+        change = f" ({(fa - fb) / fb:+.0%})" if fb else ""
+        what = (
+            "idealised spring"
+            if r["part"] is None
+            else f"part {html.escape(r['part'])}, adjuster {r['cable']:.1f} mm"
+        )
+        colour = VERDICT_COLOURS[r["outcome"]]
+        cells.append(
+            f"<tr><td class='l'><b>{j}</b> current</td>"
+            f"<td>{b0:.0f}</td><td>{c0:.0f}</td><td>{d0:.0f}</td><td>{k0:.2f}</td>"
+            f"<td>{fb:.0f}</td></tr>"
+            f"<tr><td class='l'>{arrow}</td>"
+            f"<td>{b1:.0f}</td><td>{c1:.0f}</td><td>{d1:.0f}</td><td>{k1:.2f}</td>"
+            f"<td data-testid='opt-{j}'><b>{fa:.0f}</b>{change}</td></tr>"
+            f"<tr style='border-bottom:1px solid #8882'><td class='l' colspan='6' "
+            f"style='font-size:0.9em;white-space:normal' data-testid='opt-what-{j}' "
+            f"data-part='{html.escape(r['part'] or '')}'>{what} · <span style='color:{colour}'>"
+            f"{html.escape(r['verdict'])}: {html.escape(r['words'])}</span></td></tr>"
+        )
+    said = "".join(
+        f"<p class='exo-note' data-testid='optimiser-note'>{html.escape(n)}</p>" for n in notes
+    )
+    return (
+        f"{STYLE}{optimiser_kind_html(idealised)}<table class='exo-t' "
+        f"data-testid='optimiser-result' data-kind='{'ideal' if idealised else 'parts'}'>"
+        "<tr><th class='l'>Spring</th><th>b mm</th><th>c mm</th><th>d0 mm</th><th>k N/mm</th>"
+        f"<th>{label} motor<br>N·mm</th></tr>{''.join(cells)}</table>{said}"
         f"<p class='exo-note'>Each spring's current values, then the optimised ones (the "
-        f"motor figure's change in brackets), over {n_tasks} task poses. Apply to try them in "
-        "the scene; Undo returns to the current springs.</p>"
+        f"motor figure's change in brackets) over {n_tasks} task poses, judged by a fresh "
+        "evaluation of the optimised design, as the CLI prints. Apply to try them in the "
+        "scene; Undo returns to the current springs.</p>"
     )
 
 
