@@ -337,3 +337,14 @@ def test_written_design_within_the_papers_peak_at_r4(written):
     design, _ = written
     ev = evaluate(design, task_poses(design, "movements"))
     assert float(np.abs(ev.balanced[:, 4]).max()) * 1e3 <= PAPER_PEAKS_NMM[4]
+
+
+def test_the_one_optimiser_refuses_part_only_options_with_idealised_springs():
+    """app.studies.spring_optimiser.optimise (the CLI's and the browser's): a parts-only
+    option with ideal=True is refused naming it, before any work."""
+    from app.core.errors import InputError
+    from app.studies.spring_optimiser import optimise
+
+    tasks = task_poses(Design.paper(), "movements")[::50]
+    with pytest.raises(InputError, match=r"max_force_n, mode = \[100.0, 'nominal'\] is invalid"):
+        optimise(Design.paper(), tasks, ideal=True, max_force_n=100.0, mode="nominal")
