@@ -1,6 +1,8 @@
 """Demo mode: for visitors and clinicians. A switch (or ``?demo=1`` in the page's address) hides
-the technical tabs and tables and shows a few large plain-language figures, a body-size
-picker and the movements as big buttons; the hand gizmo and the load rings stay in the scene.
+the technical tabs and tables and answers the clinician's three questions in plain words, each
+with one figure (the shoulder, the elbow, the cuffs' comfort; app.wearer's numbers), then a
+body-size picker and the movements as big buttons, each with one line on what it does to the
+arm; the hand gizmo, the load rings and the cuffs stay in the scene, their technical labels go.
 
 The mode is shared by every browser tab, like the rest of the prototype. ``?demo=1`` is read
 by the page itself: a tiny script in an HTML element (an image's error handler, since viser
@@ -14,12 +16,20 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
+from app.design.design import Design
 from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
-from app.ui.readouts.demo import demo_figures, demo_moves_title, movement_words
+from app.ui.readouts.demo import (
+    WearerFigures,
+    demo_figures,
+    movement_html,
+    movement_line,
+    movement_words,
+    movements_title,
+)
 from app.ui.state import AppContext, Guard, Update
-from app.wearer import moments
+from app.wearer import Poses, anatomy, cuffs, moments
 
 SWITCH_LABEL = "Demo mode"
 
@@ -45,7 +55,8 @@ class DemoPanel:
         self.player = player
         self._on_toggle = on_toggle
         self._guard = Guard()
-        self._relief_cache: tuple[tuple, float] | None = None
+        self._movement_cache: tuple[tuple, WearerFigures] | None = None
+        self.cuff_set = cuffs.Cuffs()  # the Wearer tab's cuffs (its defaults)
         gui = ctx.gui
         gui.add_html(URL_HOOK_HTML)
         self.h_switch = gui.add_checkbox(
@@ -62,8 +73,9 @@ class DemoPanel:
             visible=False,
         )
         self.h_preset.on_update(self._preset_cb)
-        self.h_moves = gui.add_html(demo_moves_title(), visible=False)
+        self.h_moves = gui.add_html(movements_title(), visible=False)
         self._buttons: dict[str, viser.GuiButtonHandle] = {}
+        self._lines: dict[str, viser.GuiHtmlHandle] = {}
         self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
         self._add_buttons()
         player.on_movements_changed(self._add_buttons)
@@ -80,6 +92,8 @@ class DemoPanel:
                 b = self.ctx.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
                 b.on_click(self._play(name))
                 self._buttons[name] = b
+                line = describe(self.ctx.state.design, self.player.movements[name].dtheta_rad)
+                self._lines[name] = self.ctx.gui.add_html(movement_html(name, line))
 
     def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
         """A button's callback: play movement ``name``."""
@@ -109,29 +123,61 @@ class DemoPanel:
             self._draw(u.evaluation)
 
     def _draw(self, ev) -> None:
-        self.h_figures.content = demo_figures(ev, self.ctx.catalogue, relief=self.relief())
+        self.h_figures.content = demo_figures(ev, self.ctx.catalogue, self.figures())
 
-    def relief(self) -> tuple[float | None, str | None]:
-        """The shoulder's relief with the springs only, %: over the movement being played
-        (its mean, cached per design and movement), else at the pose shown."""
+    def figures(self) -> WearerFigures:
+        """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs): over the
+        movement being played (cached per design and movement: the mean relief, the highest
+        cuff pressure), else at the pose shown."""
         d = self.ctx.state.design
         if self.player.playing:
             name = self.player.name
             key = (d, name, self.player.duration_s, self.player.profile)
-            if self._relief_cache is None or self._relief_cache[0] != key:
-                x = self.player.movement.dtheta_rad
-                pct = moments.task_relief(d, x)["shoulder_springs_only"]["mean_pct"]
-                self._relief_cache = (key, pct)
-            pct = self._relief_cache[1]
-            return (None if pct != pct else pct), name  # NaN: nothing needed
-        x = np.radians(self.ctx.state.dtheta_deg)
-        pct = float(
-            moments.relief_pct(
-                moments.unassisted(d, x).shoulder_magnitude_nmm,
-                moments.springs_only(d, x).shoulder_magnitude_nmm,
-            )[0]
-        )
-        return (None if pct != pct else pct), None
+            if self._movement_cache is None or self._movement_cache[0] != key:
+                figs = wearer_figures(d, self.player.movement.dtheta_rad, self.cuff_set, name)
+                self._movement_cache = (key, figs)
+            return self._movement_cache[1]
+        return wearer_figures(d, np.radians(self.ctx.state.dtheta_deg)[None], self.cuff_set)
 
     def close(self) -> None:
         pass
+
+
+def _pct(value: float) -> float | None:
+    return None if value != value else float(value)  # NaN: no effort is needed
+
+
+def wearer_figures(
+    design: Design, dtheta_rad: np.ndarray, cuff_set: cuffs.Cuffs, movement: str | None = None
+) -> WearerFigures:
+    """Demo mode's numbers at poses ``dtheta_rad`` (N, 6) rad: the relief of the mean effort
+    at the shoulder and the elbow with the springs alone (the report's and the Wearer tab's
+    relief, app.wearer.moments), and the higher cuff's peak pressure with the motors on
+    (app.wearer.cuffs, the Wearer tab's reading)."""
+    p = Poses(design, dtheta_rad)
+    un, so = moments.unassisted(design, p), moments.springs_only(design, p)
+    relief = {
+        part: _pct(
+            float(
+                moments.relief_pct(
+                    getattr(un, f"{part}_magnitude_nmm").mean(),
+                    getattr(so, f"{part}_magnitude_nmm").mean(),
+                )
+            )
+        )
+        for part in ("shoulder", "elbow")
+    }
+    loads = cuffs.cuff_loads(design, p, cuff_set, mode="device")
+    kpa = {c: float(loads.pressure_kpa(c).max()) for c in ("upper_arm", "forearm")}
+    cuff = max(kpa, key=lambda c: kpa[c])
+    return WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
+
+
+def describe(design: Design, dtheta_rad: np.ndarray) -> str:
+    """One line on what a movement (poses (N, 6) rad) does to the wearer's arm, from its first
+    and last poses (app.wearer.anatomy's angles)."""
+    a = anatomy.angles(design, dtheta_rad[[0, -1]])
+    pair = lambda v: (float(v[0]), float(v[1]))  # noqa: E731
+    return movement_line(
+        pair(a.humeral_elevation_deg), pair(a.plane_of_elevation_deg), pair(a.elbow_flexion_deg)
+    )
