@@ -156,6 +156,9 @@ class PrototypeApp:
             h.visible = not on
         self._theme("medium" if on else "large")
         self._camera(shift_m=DEMO_CAMERA_SHIFT_M if on else 0.0)
+        # the scene's technical labels give way to the demo's plain words
+        self.load.show_labels(not on)
+        self.wearer.scene.show_label(not on)
 
     def _theme(self, width: Literal["small", "medium", "large"]) -> None:
         self.gui.configure_theme(

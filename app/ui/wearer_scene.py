@@ -69,6 +69,8 @@ class WearerScene:
         self.label = api.add_label(
             "/wearer/misalignment_label", "", font_screen_scale=0.8, anchor="top-left"
         )
+        self._shown = True  # the cuffs and the line (the Wearer tab's box)
+        self._label_on = True  # the label (off in demo mode: a technical figure)
 
     def draw(
         self,
@@ -107,6 +109,18 @@ class WearerScene:
                 sent[k] = v
 
     def set_visible(self, on: bool) -> None:
-        for h in (*self.cuffs.values(), self.misalignment, self.label):
+        self._shown = bool(on)
+        for h in (*self.cuffs.values(), self.misalignment):
             if h.visible != on:
                 h.visible = on
+        self._label_visible()
+
+    def show_label(self, on: bool) -> None:
+        """The misalignment's label on or off (demo mode turns it off)."""
+        self._label_on = bool(on)
+        self._label_visible()
+
+    def _label_visible(self) -> None:
+        on = self._shown and self._label_on
+        if self.label.visible != on:
+            self.label.visible = on

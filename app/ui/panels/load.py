@@ -99,6 +99,12 @@ class LoadRings:
         self._labels: dict[str, viser.LabelHandle] = {}
         self._sent: dict[int, dict[str, object]] = {}  # what was last assigned, per handle
         self._generation = -1
+        self.labels_on = True  # off in demo mode: the rings and their colours stay, words go
+
+    def show_labels(self, on: bool) -> None:
+        """The joints' technical labels on or off (demo mode turns them off; under the lock)."""
+        self.labels_on = bool(on)
+        self._draw(self.ctx.state.evaluation())
 
     def _mode_cb(self, _event: viser.GuiEvent) -> None:
         with self.ctx.lock:
@@ -159,7 +165,7 @@ class LoadRings:
             else:
                 colour = NO_MOTOR_RGB
             self._set(self._rings[j], visible=show, scale=r, color=colour)
-            on = show and j in labelled
+            on = show and self.labels_on and j in labelled
             if on:
                 pos, anchor = labelled[j]
                 self._set(self._labels[j], visible=True, text=text, position=pos, anchor=anchor)
