@@ -289,6 +289,6 @@ def test_demo_leads_with_the_shoulder_relief(fresh):
     un = moments.unassisted(PAPER, x).shoulder_magnitude_nmm[0]
     so = moments.springs_only(PAPER, x).shoulder_magnitude_nmm[0]
     pct = 100.0 * (1.0 - so / un)
-    assert html.index("demo-relief-line") < html.index("demo-spring-share")  # the first
-    assert _cell(html, "demo-relief") == f"{pct:.0f}%"
-    assert "of the effort off your shoulder here" in re.sub(r"<[^>]+>", "", html)
+    assert html.index("demo-shoulder") < html.index("demo-elbow")  # the first
+    assert _cell(html, "demo-shoulder-pct") == f"{pct:.0f}%"
+    assert "less effort here" in re.sub(r"<[^>]+>", "", html)

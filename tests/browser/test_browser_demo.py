@@ -1,8 +1,9 @@
 """Demo mode at the three sizes of issue 11 (a 1366x768 laptop, a 1024x600 netbook, a tablet in
-portrait 820x1180): opened as ``?demo=1``, the technical tables and tabs are gone, the key
-figures equal the model (``spring_share`` and the motor use of an independent ``evaluate``),
-every control of the demo is inside the window without scrolling, and the picture matches its
-reference (see ``snapshots.py``)."""
+portrait 820x1180): opened as ``?demo=1``, the technical tables, tabs and scene labels are gone,
+the clinician's three figures (issue 29, item 4: the shoulder's and the elbow's relief, the
+cuffs' pressure against the discomfort threshold with its source) equal independent calls of
+app.wearer, every control of the demo and each movement's line is inside the window without
+scrolling, and the picture matches its reference (see ``snapshots.py``)."""
 
 from __future__ import annotations
 
@@ -12,11 +13,9 @@ import numpy as np
 import pytest
 from snapshots import check
 
-from app.design.actuators import MOTOR_JOINTS, load_catalogue, motor_use
-from app.model.evaluate import evaluate
 from app.studies.movements import TABLE3_DEG
-from app.studies.workspace import spring_share
 from app.ui.screenshot import open_app, settled_screenshot, wait_demo
+from app.wearer import moments, wearer_report
 
 pytestmark = pytest.mark.browser
 
@@ -24,17 +23,19 @@ SIZES = ((1366, 768), (1024, 600), (820, 1180))
 POSE = (0.0, -10.0, 30.0, 20.0, -40.0, -80.0)
 
 # Bounding boxes of the demo's controls, and whether the technical tables are in the page.
-_LAYOUT_JS = """
+_LAYOUT_JS = r"""
 () => {
   const box = e => {
     const r = e.getBoundingClientRect();
     return [r.left, r.top, r.right, r.bottom];
   };
   const buttons = [...document.querySelectorAll('button')].filter(
-      b => /overhead task/.test(b.textContent)).map(box);
+      b => /^Mov \d$/.test(b.textContent.trim())).map(box);
+  const lines = [...document.querySelectorAll('[data-testid^="demo-move-"]')].map(box);
   const preset = [...document.querySelectorAll('label')].find(
       l => l.textContent.trim() === 'Body size');
-  return {buttons, preset: preset ? box(preset) : null,
+  return {buttons, lines, preset: preset ? box(preset) : null,
+          text: document.body.innerText,
           figures: box(document.querySelector('[data-testid="demo-figures"]')),
           torques: !!document.querySelector('[data-testid="torques"]'),
           tabs: document.querySelectorAll('[role=tab]').length,
@@ -54,18 +55,24 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
         assert proto.demo.on
         layout = page.evaluate(_LAYOUT_JS)
         assert not layout["torques"] and layout["tabs"] == 0  # technical blocks hidden
-        assert len(layout["buttons"]) == 3 and layout["preset"] is not None
-        for left, top, right, bottom in [*layout["buttons"], layout["preset"]]:
+        assert len(layout["buttons"]) == 3 and len(layout["lines"]) == 3
+        assert layout["preset"] is not None
+        for left, top, right, bottom in [*layout["buttons"], *layout["lines"], layout["preset"]]:
             assert left >= 0 and right <= width and top >= 0 and bottom <= height, layout
-        ev = evaluate(proto.state.design, np.radians(POSE))
-        share = float(spring_share(ev)[0])
-        text = page.locator('[data-testid="demo-spring-share"]').inner_text()
-        assert text == f"{share * 100:.0f}%"
-        use = motor_use(ev.balanced, load_catalogue())[0]
-        for j, u in zip(MOTOR_JOINTS, use, strict=True):
-            assert page.locator(f'[data-testid="demo-use-{j}"]').inner_text() == f"{u * 100:.0f}%"
-        busiest = page.locator('[data-testid="demo-busiest-use"]').inner_text()
-        assert busiest == f"{use.max() * 100:.0f}%"
+        # the scene's technical labels are gone: no joint load in N·m, no misalignment
+        assert "N·m" not in layout["text"] and "misalignment" not in layout["text"]
+        assert "weight" not in layout["text"]  # "effort" is kept, not "weight carried"
+        x, d = np.radians(POSE), proto.state.design
+        for part in ("shoulder", "elbow"):
+            un = getattr(moments.unassisted(d, x), f"{part}_magnitude_nmm")[0]
+            so = getattr(moments.springs_only(d, x), f"{part}_magnitude_nmm")[0]
+            text = page.locator(f'[data-testid="demo-{part}-pct"]').inner_text()
+            assert text == f"{abs(100 * (1 - so / un)):.0f}%", part
+        doc = wearer_report(d, x)  # the cuffs with the motors on, as the Wearer tab
+        kpa = max(doc["cuffs"][c]["pressure_kpa"][0] for c in ("upper_arm", "forearm"))
+        assert page.locator('[data-testid="demo-cuff-kpa"]').inner_text() == f"{kpa:.0f} kPa"
+        source = page.locator('[data-testid="demo-threshold-source"]').inner_text()
+        assert "Kermavnar et al." in source and "knee" in source
         check(f"demo-{width}x{height}", settled_screenshot(page))
     finally:
         page.close()
@@ -73,7 +80,7 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
 
 def test_demo_movement_button_plays_it(exo, proto):
     proto.demo.h_switch.value = True
-    exo.page.get_by_role("button", name="Mov 1 · overhead task 1").click()
+    exo.page.get_by_role("button", name="Mov 1", exact=True).click()
     # the click reaches the server; the movement then plays to its end
     deadline = time.time() + 30
     while time.time() < deadline and proto.state.dtheta_deg != pytest.approx(TABLE3_DEG["mov1"]):
