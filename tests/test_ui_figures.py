@@ -111,9 +111,12 @@ def test_movement_charts_hold_five_digit_labels():
 # ---- the optimiser's table ------------------------------------------------------------------
 def _table_columns_px(table_html: str) -> list[float]:
     """Each column's width: its widest line (cells split at <br>, tags dropped) plus the 3 px
-    padding each side that .exo-t gives; header cells in bold."""
+    padding each side that .exo-t gives; header cells in bold. A row of one cell spanning the
+    table (what the optimised spring is, white-space: normal) wraps within it: not counted."""
     widths: list[float] = []
     for row in re.findall(r"<tr[^>]*>(.*?)</tr>", table_html, re.S):
+        if "colspan" in row:
+            continue
         for k, (tag, cell) in enumerate(re.findall(r"<(t[dh])[^>]*>(.*?)</t[dh]>", row, re.S)):
             lines = [re.sub(r"<[^>]+>", "", x) for x in re.split(r"<br\s*/?>", cell)]
             w = max(text_px(x, TABLE_FONT_PX, bold=tag == "th") for x in lines) + 6
@@ -132,7 +135,7 @@ def test_optimiser_table_fits_the_panel(app):
     # the figures are all there: every spring's current and optimised b and motor figure
     res, d = app.tools.result, Design.paper()
     text = re.sub(r"<[^>]+>", " ", table)
-    for s in res.springs:
+    for s in res.result.springs:
         assert f"{d.spring(s.joint)[0]:.0f}" in text and f"{s.b_mm:.0f}" in text
         assert f"data-testid='opt-{s.joint}'" in table
 
@@ -147,7 +150,7 @@ def test_screenshot_optimise_runs_and_applies_the_optimiser():
     with running_app() as proto:
         apply_shot(proto, Shot(tab="Design tools", optimise=True))
         res = proto.tools.result
-        assert res is not None and proto.state.design.k4 == pytest.approx(res.design.k4)
+        assert res is not None and proto.state.design == res.design  # applied, parts and all
         assert proto.state.design.b1 == pytest.approx(res.design.b1) != Design.paper().b1
 
 
