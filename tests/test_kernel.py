@@ -258,7 +258,7 @@ def test_the_compiled_cache_is_keyed_on_the_terms_sources():
 
     text = b"".join(Path(m.__file__).read_bytes() for m in (terms, law))
     assert int(hashlib.sha256(text).hexdigest()[:15], 16) == _kernel_jit.STAMP
-    for f in (_kernel_jit.torques_serial, _kernel_jit.torques_parallel, _kernel_jit.peaks_serial,
-              _kernel_jit.peaks_parallel, _kernel_jit.pose_table):  # fmt: skip
+    for f in (_kernel_jit.torques_serial, _kernel_jit.peaks_serial, _kernel_jit.peaks_parallel,
+              _kernel_jit.pose_table):  # fmt: skip
         cells = [c.cell_contents for c in f.py_func.__closure__]
         assert _kernel_jit.STAMP in cells, f

@@ -88,7 +88,7 @@ _pose, _tension = terms.pose, law.tension
 _SOURCES = "".join(inspect.getsource(m) for m in (terms, law))
 STAMP = int(hashlib.sha256(_SOURCES.encode()).hexdigest()[:15], 16)
 
-_BLOCK = 1024  # rows per parallel task
+_BLOCK = 1024  # rows per block of the pose loop (its temporaries stay in the caches)
 # Pose table rows: the sines and cosines of th1..th5, in the argument order of terms.pose
 N_TABLE = 10
 R1, R4, R5 = terms.SPRING_BLOCKS
@@ -143,17 +143,6 @@ def _build(stamp: int):
             return
         n = dtheta.shape[0]
         for lo in range(0, n, _BLOCK):
-            rows(p, theta0, dtheta, hold, spring, bal, lo, min(lo + _BLOCK, n))
-
-    @nb.njit(parallel=True, **_JIT)
-    def torques_parallel(p, theta0, dtheta, hold, spring, bal):
-        """As torques_serial, in blocks of _BLOCK rows over numba's threads."""
-        if stamp < 0:
-            return
-        n = dtheta.shape[0]
-        nblocks = (n + _BLOCK - 1) // _BLOCK
-        for b in prange(nblocks):
-            lo = b * _BLOCK
             rows(p, theta0, dtheta, hold, spring, bal, lo, min(lo + _BLOCK, n))
 
     @nb.njit(**_JIT)
@@ -212,7 +201,7 @@ def _build(stamp: int):
         for ci in prange(P.shape[0]):
             candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci)
 
-    return torques_serial, torques_parallel, pose_table, peaks_serial, peaks_parallel
+    return torques_serial, pose_table, peaks_serial, peaks_parallel
 
 
-torques_serial, torques_parallel, pose_table, peaks_serial, peaks_parallel = _build(STAMP)
+torques_serial, pose_table, peaks_serial, peaks_parallel = _build(STAMP)

@@ -20,6 +20,7 @@ import importlib.util
 import os
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -48,6 +49,17 @@ LOAD_MIN_ROWS = 50_000  # poses of one design from which the compiled route runs
 LOAD_MIN_WORK = 2_000_000  # candidate-poses of a study from which the compiled route runs
 _PARALLEL_MIN_ROWS = 50_000  # below this one thread is faster than waking numba's pool
 _PARALLEL_MIN_CANDIDATES = 8
+_THREAD_CHUNK = 65_536  # rows per thread task of a large evaluation
+_POOL: ThreadPoolExecutor | None = None
+
+
+def _pool() -> ThreadPoolExecutor:
+    global _POOL
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)))
+    return _POOL
+
+
 _LOCK = threading.Lock()  # numba's workqueue layer must not run two parallel kernels at once
 _STATE: dict[str, Any] = {}
 
@@ -133,8 +145,6 @@ def warm_up(work: int | None = None) -> float:
         return 0.0
     theta0, dtheta, design = np.zeros(6), np.zeros((2, 6)), Design.paper()
     jit.torques_serial(params(design), theta0, dtheta, *_outputs(2))
-    with _LOCK:
-        jit.torques_parallel(params(design), theta0, dtheta, *_outputs(2))
     P = np.repeat(params(design)[None, :], _PARALLEL_MIN_CANDIDATES, 0)
     for parallel in (False, True):
         _compiled_peaks(jit, P, theta0, dtheta, np.array([0, 2]), parallel)
@@ -198,13 +208,18 @@ def torques_into(
     dtheta = np.ascontiguousarray(dtheta, dtype=np.float64)
     theta0 = np.ascontiguousarray(theta0, dtype=np.float64)
     p = params(design)
-    if dtheta.shape[0] >= _PARALLEL_MIN_ROWS and _LOCK.acquire(blocking=False):
-        try:
-            jit.torques_parallel(p, theta0, dtheta, holding, spring, balanced)
-        finally:
-            _LOCK.release()
-    else:
+    n = dtheta.shape[0]
+    if n < _PARALLEL_MIN_ROWS or (os.cpu_count() or 1) == 1:
         jit.torques_serial(p, theta0, dtheta, holding, spring, balanced)
+        return
+
+    # the serial kernel releases the GIL: row chunks on a few threads (numba's own parallel
+    # loop around the same pose loop ran slower than one thread here: it stops vectorising)
+    def run(i: int) -> None:
+        j = min(i + _THREAD_CHUNK, n)
+        jit.torques_serial(p, theta0, dtheta[i:j], holding[i:j], spring[i:j], balanced[i:j])
+
+    list(_pool().map(run, range(0, n, _THREAD_CHUNK)))
 
 
 # ---- many designs, one pose set -------------------------------------------------------------
