@@ -45,15 +45,19 @@ def main(
     dtheta_deg: tuple[float, ...] = MOV3_END_DEG,
     rom: str = "aaos",
     design_file: Path | None = None,
+    coupling: str = "elastic",
 ) -> dict:
     """The wearer's side of ``design_file`` (None: the paper's design) at the pose
     ``dtheta_deg`` (6 increments from the initial pose, deg), range of motion judged against
-    the table ``rom``. Returns the report's document (one entry per pose in each list: deg,
-    N*mm, N, kPa, mm)."""
+    the table ``rom``, read as ``coupling`` ('elastic': the device at rest against the arm
+    through the elastic cuffs; 'rigid': arm and device as one rigid body). Returns the report's
+    document (one entry per pose in each list: deg, N*mm, N, kPa, mm)."""
     design = Design.paper() if design_file is None else Design.load(design_file)
-    doc = wearer_report(design, np.radians(np.asarray(dtheta_deg, dtype=float)), rom)
+    doc = wearer_report(
+        design, np.radians(np.asarray(dtheta_deg, dtype=float)), rom, coupling=coupling
+    )
 
-    print(f"pose: increments {', '.join(f'{v:g}' for v in dtheta_deg)} deg")
+    print(f"pose: increments {', '.join(f'{v:g}' for v in dtheta_deg)} deg ({coupling} reading)")
     print("the wearer's arm (ISB):")
     for key in ("elbow_flexion", "humeral_elevation", "plane_of_elevation", "humeral_rotation"):
         print(f"  {key.replace('_', ' '):<20}{doc[key + '_deg'][0]:8.1f} deg")

@@ -144,7 +144,8 @@ def test_02_optimised_peak_is_not_worse_than_the_papers(ideal, tmp_path):
 
 # ---- 03: the wearer's side ---------------------------------------------------------------------
 def test_03_wearer_at_mov3_end_follows_the_rules_of_the_readme(capsys):
-    doc = load("03_wearer_report").main(dtheta_deg=MOV3_END_DEG)
+    """The rigid reading's rules (the device's torques mapped to the wearer's joints)."""
+    doc = load("03_wearer_report").main(dtheta_deg=MOV3_END_DEG, coupling="rigid")
     d = Design.paper()
     theta_deg = np.asarray(d.theta0_deg) + MOV3_END_DEG
     # elbow flexion = theta4 - theta5 (R5 measured on the shoulder side of the parallelogram)
@@ -165,6 +166,20 @@ def test_03_wearer_at_mov3_end_follows_the_rules_of_the_readme(capsys):
         kpa = c["force_n"][0] / c["area_mm2"] * 1e3
         assert c["pressure_kpa"][0] == pytest.approx(kpa, abs=2e-3)
     assert "within the AAOS range of motion" in capsys.readouterr().out
+
+
+def test_03_the_default_reading_is_the_device_at_rest(capsys):
+    """The elastic reading: the same unassisted moments, the device's own rest in the file."""
+    rigid = load("03_wearer_report").main(dtheta_deg=MOV3_END_DEG, coupling="rigid")
+    doc = load("03_wearer_report").main(dtheta_deg=MOV3_END_DEG)
+    assert doc["coupling"] == "elastic" and "equilibrium" in doc
+    for part in ("shoulder", "elbow"):
+        un = doc[f"{part}_moment_nmm"]["unassisted"][0]
+        assert un == pytest.approx(rigid[f"{part}_moment_nmm"]["unassisted"][0], abs=2e-3)
+        so = doc[f"{part}_moment_nmm"]["springs_only"][0]
+        relief = 100 * (1 - so / un)
+        assert doc["relief"][f"{part}_springs_only"]["mean_pct"] == pytest.approx(relief, abs=0.01)
+    assert "(elastic reading)" in capsys.readouterr().out
 
 
 def test_03_an_elbow_bent_past_150_deg_is_outside_the_range(capsys):

@@ -61,6 +61,7 @@ STEP_RAD = 1e-6  # central differences of the generalised forces (their Jacobian
 TOL_NM = 1e-5  # converged: every free joint's net torque below this, N*m (0.01 N*mm)
 MAX_STEP_RAD = 0.05  # and no step turns a joint further (3 deg)
 MAX_ITER = 300
+UNSETTLED_NM = 1e-3  # a pose with more net torque left at a free joint is said not to settle
 # The path from the aligned pose (pseudo-transient continuation): steps start as implicit
 # Euler steps of the gradient flow with the shift MU_START x the Hessian's scale (short, along
 # the way a released, damped device moves, so that it settles in the rest that device reaches
@@ -113,9 +114,17 @@ class Equilibrium:
         return np.linalg.norm(self.cuff_force_n, axis=2) / area * 1e3
 
     def stops(self) -> list[str]:
-        """One line per joint held by a stop, with the share of poses."""
+        """One line per joint held by a stop, with the share of poses, and one for the poses
+        that did not settle (a net torque above UNSETTLED_NM left: a catalogue spring at its
+        slack length, where its force jumps, has no exact rest)."""
         n = max(len(self.at_stop), 1)
         out = []
+        bad = self.residual_nm > UNSETTLED_NM
+        if bad.any():
+            out.append(
+                f"{int(bad.sum())} of {n} poses did not settle: up to "
+                f"{self.residual_nm.max() * 1e3:.1f} N*mm left at a joint"
+            )
         for j in range(6):
             k = int(self.at_stop[:, j].sum())
             if k:
@@ -316,8 +325,7 @@ def equilibrium(
     at_lo, at_hi = _held(f, th, lo, hi)
     at_stop = at_lo | at_hi
     residual = np.abs(np.where(at_stop, 0.0, f)).max(axis=1)
-    if residual.max() > 1e2 * TOL_NM:  # 1 N*mm
-        raise RuntimeError(f"no equilibrium found: {residual.max():.3g} N*m left after {it} steps")
+
     return _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho,
                    residual, it)  # fmt: skip
 
