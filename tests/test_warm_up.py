@@ -55,7 +55,7 @@ def test_after_warm_up_a_first_study_and_evaluate_compile_nothing(tmp_path):
     assert "NEW {}" in out.stdout, out.stdout  # nothing compiled after the warm-up
     before = eval(re.search(r"BEFORE (\{.*\})", out.stdout).group(1))  # noqa: S307 (our own dict)
     # every kernel but the tests' sine helper and the inlined pieces has been compiled (or loaded)
-    inlined = {"_sincos", "_block"}
+    inlined = {"_sincos", "_rows", "_candidate", "_block"}
     missing = [k for k, n in before.items() if n == 0 and k.split(".")[-1] not in inlined]
     assert missing == ["app.model._kernel_jit.sincos_array"], missing
 
@@ -67,3 +67,23 @@ def test_setup_warms_the_cache_in_both_modes():
     assert len(re.findall(r"^\.venv/bin/python -m app warm-up", text, re.M)) == 1
     assert text.index("-m app warm-up") > text.index('-e ".[fast]"')
     subprocess.run(["bash", "-n", os.path.join(ROOT, "scripts", "setup.sh")], check=True)
+
+
+@pytest.mark.skipif(not kernel.fast_available(), reason=f"no compiled kernel: {kernel.backend()}")
+def test_a_second_process_loads_the_kernels_from_the_cache(tmp_path):
+    """numba keys its cache on a function's closure too: the kernels close over a number only,
+    so a new process finds them (a closure over a compiled function missed in every process)."""
+    code = (
+        "from app.model import kernel, _kernel_jit as k\n"
+        "kernel.warm_up()\n"
+        "fs = (k.torques_serial, k.pose_table, k.peaks_serial, k.peaks_parallel)\n"
+        "print(sum(sum(f.stats.cache_hits.values()) for f in fs),"
+        " sum(sum(f.stats.cache_misses.values()) for f in fs))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "EXOPROTO_KERNEL"} | {"PYTHONPATH": ROOT}
+    run = [sys.executable, "-c", code]
+    subprocess.run(run, cwd=tmp_path, env=env, check=True, capture_output=True, timeout=600)
+    out = subprocess.run(run, cwd=tmp_path, env=env, check=True, capture_output=True, text=True,
+                         timeout=600).stdout.split()  # fmt: skip
+    hits, misses = int(out[0]), int(out[1])
+    assert misses == 0 and hits >= 4, out

@@ -94,46 +94,79 @@ N_TABLE = 10
 R1, R4, R5 = terms.SPRING_BLOCKS
 
 
-def _build(stamp: int):
-    """The cached kernels, closures over ``stamp`` (see the module docstring)."""
-
-    @nb.njit(inline="always", **_JIT)
-    def rows(p, theta0, dtheta, hold, spring, bal, lo, hi):
-        # Structure of arrays inside the block, so that each loop below vectorises: the sines
-        # and cosines first (one joint at a time, contiguous: a strided read keeps the sine loop
-        # scalar), then the terms, then the copy to (N, 6) rows.
-        m = hi - lo
-        th = np.empty((5, m))  # th = th0 + dth, one contiguous row per joint
-        for k in range(m):
-            for j in range(5):
-                th[j, k] = theta0[j + 1] + dtheta[lo + k, j + 1]
-        sc = np.empty((N_TABLE, m))
+@nb.njit(inline="always", **_JIT)
+def _rows(p, theta0, dtheta, hold, spring, bal, lo, hi):
+    # Structure of arrays inside the block, so that each loop below vectorises: the sines
+    # and cosines first (one joint at a time, contiguous: a strided read keeps the sine loop
+    # scalar), then the terms, then the copy to (N, 6) rows.
+    m = hi - lo
+    th = np.empty((5, m))  # th = th0 + dth, one contiguous row per joint
+    for k in range(m):
         for j in range(5):
-            tj, sj, cj = th[j], sc[2 * j], sc[2 * j + 1]
-            for k in range(m):
-                sj[k], cj[k] = _sincos(tj[k])
-        # the parameters as a tuple of local scalars: loads from p inside the loop would have to
-        # be re-done after every store (p could alias out), which stops LLVM from vectorising
-        # an intrinsic: numba passes the typing context, which its stubs count as an argument
-        q: tuple[float, ...] = to_fixed_tuple(p, N_PARAMS)  # type: ignore[call-arg]
-        out = np.empty((8, m))  # 8 rows: more store streams and LLVM stops vectorising
+            th[j, k] = theta0[j + 1] + dtheta[lo + k, j + 1]
+    sc = np.empty((N_TABLE, m))
+    for j in range(5):
+        tj, sj, cj = th[j], sc[2 * j], sc[2 * j + 1]
         for k in range(m):
-            r = _pose(q, sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k], sc[6, k],
-                      sc[7, k], sc[8, k], sc[9, k])  # fmt: skip
-            out[0, k], out[1, k], out[2, k], out[3, k], out[4, k] = r[0], r[1], r[2], r[3], r[4]
-            out[5, k], out[6, k], out[7, k] = r[5], r[6], r[7]
-        for k in range(m):
-            i = lo + k
-            hold[i, 0] = 0.0
-            bal[i, 0] = 0.0
-            hold[i, 1], hold[i, 2], hold[i, 3] = out[0, k], out[1, k], out[2, k]
-            hold[i, 4], hold[i, 5] = out[3, k], out[4, k]
-            spring[i, 0], spring[i, 1], spring[i, 2] = out[5, k], out[6, k], out[7, k]
-            bal[i, 1] = terms.balanced(out[0, k], out[5, k])
-            bal[i, 2] = out[1, k]
-            bal[i, 3] = out[2, k]
-            bal[i, 4] = terms.balanced(out[3, k], out[6, k])
-            bal[i, 5] = terms.balanced(out[4, k], out[7, k])
+            sj[k], cj[k] = _sincos(tj[k])
+    # the parameters as a tuple of local scalars: loads from p inside the loop would have to
+    # be re-done after every store (p could alias out), which stops LLVM from vectorising
+    # an intrinsic: numba passes the typing context, which its stubs count as an argument
+    q: tuple[float, ...] = to_fixed_tuple(p, N_PARAMS)  # type: ignore[call-arg]
+    out = np.empty((8, m))  # 8 rows: more store streams and LLVM stops vectorising
+    for k in range(m):
+        r = _pose(q, sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k], sc[6, k],
+                  sc[7, k], sc[8, k], sc[9, k])  # fmt: skip
+        out[0, k], out[1, k], out[2, k], out[3, k], out[4, k] = r[0], r[1], r[2], r[3], r[4]
+        out[5, k], out[6, k], out[7, k] = r[5], r[6], r[7]
+    for k in range(m):
+        i = lo + k
+        hold[i, 0] = 0.0
+        bal[i, 0] = 0.0
+        hold[i, 1], hold[i, 2], hold[i, 3] = out[0, k], out[1, k], out[2, k]
+        hold[i, 4], hold[i, 5] = out[3, k], out[4, k]
+        spring[i, 0], spring[i, 1], spring[i, 2] = out[5, k], out[6, k], out[7, k]
+        bal[i, 1] = terms.balanced(out[0, k], out[5, k])
+        bal[i, 2] = out[1, k]
+        bal[i, 3] = out[2, k]
+        bal[i, 4] = terms.balanced(out[3, k], out[6, k])
+        bal[i, 5] = terms.balanced(out[4, k], out[7, k])
+
+
+@nb.njit(inline="always", **_JIT)
+def _candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci):
+    q: tuple[float, ...] = to_fixed_tuple(P[ci], N_PARAMS)  # type: ignore[call-arg]
+    k1, k4, k5 = q[R1 + terms.K], q[R4 + terms.K], q[R5 + terms.K]
+    z1, z4, z5 = q[R1 + terms.D0], q[R4 + terms.D0], q[R5 + terms.D0]
+    x1, x4, x5 = q[R1 + terms.SLACK], q[R4 + terms.SLACK], q[R5 + terms.SLACK]
+    for seg in range(bounds.shape[0] - 1):
+        h1 = h2 = h3 = h4 = h5 = b1 = b4 = b5 = 0.0
+        f1 = f4 = f5 = -np.inf
+        e1 = e4 = e5 = np.inf
+        for i in range(bounds[seg], bounds[seg + 1]):
+            r = _pose(q, table[0, i], table[1, i], table[2, i], table[3, i], table[4, i],
+                      table[5, i], table[6, i], table[7, i], table[8, i],
+                      table[9, i])  # fmt: skip
+            h1, h2, h3 = max(h1, abs(r[0])), max(h2, abs(r[1])), max(h3, abs(r[2]))
+            h4, h5 = max(h4, abs(r[3])), max(h5, abs(r[4]))
+            b1, b4, b5 = max(b1, abs(r[8])), max(b4, abs(r[9])), max(b5, abs(r[10]))
+            d1, d4, d5 = r[11], r[12], r[13]
+            f1 = max(f1, _tension(k1, z1, x1, d1))
+            f4 = max(f4, _tension(k4, z4, x4, d4))
+            f5 = max(f5, _tension(k5, z5, x5, d5))
+            e1, e4, e5 = min(e1, d1 - z1), min(e4, d4 - z4), min(e5, d5 - z5)
+        hold_max[ci, seg, 0] = bal_max[ci, seg, 0] = 0.0
+        hold_max[ci, seg, 1], hold_max[ci, seg, 2], hold_max[ci, seg, 3] = h1, h2, h3
+        hold_max[ci, seg, 4], hold_max[ci, seg, 5] = h4, h5
+        bal_max[ci, seg, 1], bal_max[ci, seg, 2], bal_max[ci, seg, 3] = b1, h2, h3
+        bal_max[ci, seg, 4], bal_max[ci, seg, 5] = b4, b5
+        force_max[ci, seg, 0], force_max[ci, seg, 1], force_max[ci, seg, 2] = f1, f4, f5
+        stretch_min[ci, seg, 0], stretch_min[ci, seg, 1], stretch_min[ci, seg, 2] = e1, e4, e5
+
+
+def _build(stamp: int):
+    """The cached kernels, closures over ``stamp`` alone (see the module docstring: a closure
+    over a compiled function would make the cache's key differ in every process)."""
 
     @nb.njit(**_JIT)
     def torques_serial(p, theta0, dtheta, hold, spring, bal):
@@ -143,7 +176,7 @@ def _build(stamp: int):
             return
         n = dtheta.shape[0]
         for lo in range(0, n, _BLOCK):
-            rows(p, theta0, dtheta, hold, spring, bal, lo, min(lo + _BLOCK, n))
+            _rows(p, theta0, dtheta, hold, spring, bal, lo, min(lo + _BLOCK, n))
 
     @nb.njit(**_JIT)
     def pose_table(theta0, dtheta, table):
@@ -154,36 +187,6 @@ def _build(stamp: int):
             for j in range(5):
                 table[2 * j, i], table[2 * j + 1, i] = _sincos(theta0[j + 1] + dtheta[i, j + 1])
 
-    @nb.njit(inline="always", **_JIT)
-    def candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci):
-        q: tuple[float, ...] = to_fixed_tuple(P[ci], N_PARAMS)  # type: ignore[call-arg]
-        k1, k4, k5 = q[R1 + terms.K], q[R4 + terms.K], q[R5 + terms.K]
-        z1, z4, z5 = q[R1 + terms.D0], q[R4 + terms.D0], q[R5 + terms.D0]
-        x1, x4, x5 = q[R1 + terms.SLACK], q[R4 + terms.SLACK], q[R5 + terms.SLACK]
-        for seg in range(bounds.shape[0] - 1):
-            h1 = h2 = h3 = h4 = h5 = b1 = b4 = b5 = 0.0
-            f1 = f4 = f5 = -np.inf
-            e1 = e4 = e5 = np.inf
-            for i in range(bounds[seg], bounds[seg + 1]):
-                r = _pose(q, table[0, i], table[1, i], table[2, i], table[3, i], table[4, i],
-                          table[5, i], table[6, i], table[7, i], table[8, i],
-                          table[9, i])  # fmt: skip
-                h1, h2, h3 = max(h1, abs(r[0])), max(h2, abs(r[1])), max(h3, abs(r[2]))
-                h4, h5 = max(h4, abs(r[3])), max(h5, abs(r[4]))
-                b1, b4, b5 = max(b1, abs(r[8])), max(b4, abs(r[9])), max(b5, abs(r[10]))
-                d1, d4, d5 = r[11], r[12], r[13]
-                f1 = max(f1, _tension(k1, z1, x1, d1))
-                f4 = max(f4, _tension(k4, z4, x4, d4))
-                f5 = max(f5, _tension(k5, z5, x5, d5))
-                e1, e4, e5 = min(e1, d1 - z1), min(e4, d4 - z4), min(e5, d5 - z5)
-            hold_max[ci, seg, 0] = bal_max[ci, seg, 0] = 0.0
-            hold_max[ci, seg, 1], hold_max[ci, seg, 2], hold_max[ci, seg, 3] = h1, h2, h3
-            hold_max[ci, seg, 4], hold_max[ci, seg, 5] = h4, h5
-            bal_max[ci, seg, 1], bal_max[ci, seg, 2], bal_max[ci, seg, 3] = b1, h2, h3
-            bal_max[ci, seg, 4], bal_max[ci, seg, 5] = b4, b5
-            force_max[ci, seg, 0], force_max[ci, seg, 1], force_max[ci, seg, 2] = f1, f4, f5
-            stretch_min[ci, seg, 0], stretch_min[ci, seg, 1], stretch_min[ci, seg, 2] = e1, e4, e5
-
     @nb.njit(**_JIT)
     def peaks_serial(P, table, bounds, hold_max, bal_max, force_max, stretch_min):
         """Per candidate (rows of P) and task segment: max |holding|, max |balanced| (N*m),
@@ -191,7 +194,7 @@ def _build(stamp: int):
         if stamp < 0:
             return
         for ci in range(P.shape[0]):
-            candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci)
+            _candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci)
 
     @nb.njit(parallel=True, **_JIT)
     def peaks_parallel(P, table, bounds, hold_max, bal_max, force_max, stretch_min):
@@ -199,7 +202,7 @@ def _build(stamp: int):
         if stamp < 0:
             return
         for ci in prange(P.shape[0]):
-            candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci)
+            _candidate(P, table, bounds, hold_max, bal_max, force_max, stretch_min, ci)
 
     return torques_serial, pose_table, peaks_serial, peaks_parallel
 
