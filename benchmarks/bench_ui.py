@@ -40,6 +40,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from app import Design, evaluate  # noqa: E402
+from app.ui.panels.workspace import WorkspaceView  # noqa: E402
 from app.ui.readouts import live as readouts  # noqa: E402
 from app.ui.readouts.common import num  # noqa: E402
 from app.ui.screenshot import (  # noqa: E402
@@ -189,12 +190,14 @@ def bench_end_to_end(page, changes: int) -> tuple[list[float], list[float]]:
 def bench_workspace(app: PrototypeApp, page, repeats: int) -> tuple[list[float], list[float]]:
     server_ms, page_ms = [], []
     show_tab(page, "Workspace")  # the legend is only in the page while its tab is open
-    app.workspace.h_n.value = "100000"
+    view = app.page().part(WorkspaceView)  # the cloud is the page's own
+    view.h_n.value = "100000"
     for _ in range(repeats):
-        app.workspace.h_show.value = False
+        app.workspace.forget_samples()  # time the sampling too, not the shared cache
+        view.h_show.value = False
         page.wait_for_selector('[data-testid="ws-legend"]', state="detached", timeout=30_000)
         t0 = time.perf_counter()
-        app.workspace.h_show.value = True  # fires the callback here: sample, colour, send
+        view.h_show.value = True  # fires the callback here: sample, colour, send
         t1 = time.perf_counter()
         page.wait_for_selector('[data-testid="ws-legend"]', state="attached", timeout=60_000)
         t2 = time.perf_counter()

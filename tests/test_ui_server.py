@@ -117,12 +117,16 @@ def test_body_preset_scales_segments(app):
 
 def test_workspace_overlay_colours_and_filters(app):
     from app.studies import workspace as ws
+    from app.ui.panels.workspace import WorkspaceView
 
-    app.workspace.h_n.value = "10000"
-    app.workspace.h_show.value = True
-    cloud = app.scene.workspace_cloud
+    page = app.open_page()  # a stand-in page: the cloud is each page's own
+    view = page.part(WorkspaceView)
+    assert view.cloud is None  # off when a page opens
+    view.h_n.value = "10000"
+    view.h_show.value = True
+    cloud = view.cloud
     assert cloud is not None and cloud.visible and len(cloud.points) == 10000
-    legend = app.workspace.h_legend.content
+    legend = view.h_legend.content
     assert "Arm weight carried by springs" in legend and "%" in legend
     # points are the model's Q moved into the world frame; viser stores them as float16, whose
     # spacing is 2^-10 m for coordinates in [1, 2) m: rounding within 1 mm
@@ -133,22 +137,22 @@ def test_workspace_overlay_colours_and_filters(app):
     assert ws.wearable(app.state.design, sample.dtheta_rad).all()
     assert "grey" not in legend
     # the bench switch: every pose of Table 2, those a wearer cannot take grey and counted
-    app.workspace.h_bench.value = True
+    view.h_bench.value = True
     bench = ws.sample_increments(app.state.design, 10000)
     grey = ~ws.wearable(app.state.design, bench)
     assert 0 < grey.sum() < 10000
-    cloud = app.scene.workspace_cloud
+    cloud = view.cloud
     q_bench = ws.sample(app.state.design, 10000, bench=True).Q @ T[:3, :3].T + T[:3, 3]
     np.testing.assert_allclose(cloud.points, q_bench, atol=1e-3)
     np.testing.assert_array_equal(np.all(cloud.colors == 150, axis=1), grey)
-    assert f"grey: {int(grey.sum())} poses a wearer cannot take" in app.workspace.h_legend.content
-    app.workspace.h_colour.value = "Motor effort still needed"
-    assert "N·mm" in app.workspace.h_legend.content
-    app.workspace.h_bench.value = False
-    assert len(app.scene.workspace_cloud.points) == 10000
-    assert "grey" not in app.workspace.h_legend.content
-    app.workspace.h_show.value = False
-    assert not app.scene.workspace_cloud.visible
+    assert f"grey: {int(grey.sum())} poses a wearer cannot take" in view.h_legend.content
+    view.h_colour.value = "Motor effort still needed"
+    assert "N·mm" in view.h_legend.content
+    view.h_bench.value = False
+    assert len(view.cloud.points) == 10000
+    assert "grey" not in view.h_legend.content
+    view.h_show.value = False
+    assert not view.cloud.visible
 
 
 def test_playing_mov3_ends_at_its_end_pose_and_switching_does_not_stall(app):
@@ -530,9 +534,11 @@ def _size(html: str, joint: str) -> str:
 
 
 def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(app):
-    """``?demo=1`` ticks the switch while the page loads: a page whose 3D view starts after
+    """``?demo=1`` ticks the page's switch while it loads: a page whose 3D view starts after
     the demo's camera move missed it, and its first camera report (the old view) gets the
-    demo view; later reports (the user turning the view) are left alone."""
+    demo view; later reports (the user turning the view) are left alone. Another page's
+    camera is not moved."""
+    from app.ui.panels.demo import DemoView
     from app.ui.server import DEMO_CAMERA_SHIFT_M
 
     class Camera:
@@ -543,19 +549,25 @@ def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(
         def on_update(self, cb):
             self.callbacks.append(cb)
 
-    class Client:
-        def __init__(self, look_at):
+    class Client:  # a page on the shared GUI and scene, with a camera of its own
+        def __init__(self, client_id, look_at):
+            self.client_id, self.gui, self.scene = client_id, app.server.gui, app.server.scene
             self.camera = Camera(look_at)
 
-    undemo_view = app._view
-    page = Client(undemo_view[0])  # a page showing the view from before the demo
+    undemo_view = app.default_view(0.0)
+    np.testing.assert_allclose(app.server.initial_camera.look_at, undemo_view[0])
+    page, other = Client(1, undemo_view[0]), Client(2, undemo_view[0])
     app._client_connected(page)
+    app._client_connected(other)
     with app.lock:
-        app.demo.show(True)
-    look_at, position = app._view
+        app.pages[1].part(DemoView).show(True)
+    look_at, position = app.default_view(DEMO_CAMERA_SHIFT_M)
+    np.testing.assert_allclose(page.camera.look_at, look_at)  # moved at once
+    np.testing.assert_allclose(other.camera.look_at, undemo_view[0])  # its own view
     # the demo view is the default one moved DEMO_CAMERA_SHIFT_M sideways, same height
     assert np.linalg.norm(look_at - undemo_view[0]) == pytest.approx(DEMO_CAMERA_SHIFT_M)
     assert look_at[2] == pytest.approx(undemo_view[0][2])
+    page.camera.look_at = undemo_view[0]  # the move was sent before its 3D view started
     (reported,) = page.camera.callbacks
     reported(page.camera)  # its first report: still the old view
     np.testing.assert_allclose(page.camera.look_at, look_at)
@@ -563,3 +575,6 @@ def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(
     page.camera.look_at = np.array([9.0, 9.0, 9.0])  # the user turns the view
     reported(page.camera)
     np.testing.assert_allclose(page.camera.look_at, [9.0, 9.0, 9.0])
+    (reported_other,) = other.camera.callbacks
+    reported_other(other.camera)  # not in demo mode: left where it is
+    np.testing.assert_allclose(other.camera.look_at, undemo_view[0])

@@ -15,6 +15,7 @@ from helpers_ui import running_app
 
 from app import Design, evaluate
 from app.design.kinematics import forward, theta_rad
+from app.ui.panels.demo import DemoView
 from app.ui.readouts.wearer import PRESSURE_RGB
 from app.wearer import anatomy, moments, shoulder, wearer_report
 from app.wearer.anatomy import joint_rom_intervals, within_rom
@@ -34,7 +35,7 @@ def fresh():
     with running_app(PAPER) as proto:
         proto.wearer.wait()
         assert proto.state.dtheta_deg == (0.0,) * 6
-        assert proto.wearer.h_follow.value is False and proto.demo.h_switch.value is False
+        assert proto.wearer.h_follow.value is False
         yield proto
 
 
@@ -283,8 +284,10 @@ def test_demo_leads_with_the_shoulder_relief(fresh):
     app = fresh
     pose = POSES[1]
     _show(app, pose)
-    app.demo.h_switch.value = True
-    html = app.demo.h_figures.content
+    demo = app.open_page().part(DemoView)  # a stand-in page: demo mode is each page's own
+    assert not demo.on  # off when a page opens
+    demo.h_switch.value = True
+    html = demo.h_figures.content
     x = np.radians(pose)
     un = moments.unassisted(PAPER, x).shoulder_magnitude_nmm[0]
     so = moments.springs_only(PAPER, x).shoulder_magnitude_nmm[0]

@@ -1,4 +1,5 @@
-"""The 3D scene: mannequin + exoskeleton URDF, springs, workspace cloud (viser)."""
+"""The shared 3D scene: mannequin + exoskeleton URDF, springs, A's ghost (viser). A page's own
+overlays (its workspace cloud) are drawn in its own scene by their panels."""
 
 from __future__ import annotations
 
@@ -41,7 +42,6 @@ class Scene:
         self._ghost_order: list[int] = []
         self._generation = 0
         self.T_world_base = np.eye(4)
-        self._workspace: viser.PointCloudHandle | None = None
         server.scene.set_up_direction("+z")
         # Shadows cost most of a software-rendered frame (headless Chromium, laptops without a
         # GPU) and add little to a static pose: off.
@@ -191,26 +191,6 @@ class Scene:
     def robot(self) -> UrdfRig:
         assert self._robot is not None
         return self._robot
-
-    def show_workspace(self, Q_base: np.ndarray | None, colors: np.ndarray | None) -> None:
-        """Show (or, with None, hide) the workspace cloud; points in the base frame, m."""
-        if Q_base is None or colors is None:
-            if self._workspace is not None:
-                self._workspace.visible = False
-            return
-        pts = _transform(self.T_world_base, Q_base).astype(np.float32)
-        if self._workspace is None:
-            self._workspace = self.server.scene.add_point_cloud(
-                "/workspace", points=pts, colors=colors, point_size=0.004, point_shape="circle"
-            )
-        else:
-            self._workspace.points = pts
-            self._workspace.colors = colors
-            self._workspace.visible = True
-
-    @property
-    def workspace_cloud(self) -> viser.PointCloudHandle | None:
-        return self._workspace
 
     def close(self) -> None:
         shutil.rmtree(self._dir, ignore_errors=True)

@@ -45,7 +45,7 @@ CHROMIUM_ARGS = (
     "--hide-scrollbars",
     "--force-color-profile=srgb",
 )
-READY_SELECTOR = '[data-testid="status"][data-ready="1"]'
+READY_SELECTOR = 'body:has([data-testid="page-ready"]) [data-testid="status"][data-ready="1"]'
 
 # Installed before the page's own scripts: closes viser's "Software WebGL rendering detected"
 # notice as soon as it is inserted (it appears a few seconds after load, at an unknown time).
@@ -183,7 +183,7 @@ def open_app(
 
 
 def wait_ready(page: Page, timeout_s: float = 60.0) -> None:
-    """Wait for the app's ready signal (``data-ready="1"`` on the status element)."""
+    """Wait for the app's ready signal (the status's ``data-ready="1"``) and the page's marker."""
     page.wait_for_selector(READY_SELECTOR, state="attached", timeout=timeout_s * 1e3)
 
 
@@ -318,6 +318,8 @@ class Shot:
 
 def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Path:
     """Start the app, show ``shot``, write the PNG to ``out``, stop everything."""
+    from app.ui.handles import set_value
+    from app.ui.panels.workspace import WorkspaceView as ws_view
     from app.ui.server import serve
 
     if not (200 <= shot.width <= 4000 and 200 <= shot.height <= 4000):
@@ -347,6 +349,8 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
             url = f"http://127.0.0.1:{server.get_port()}/" + ("?demo=1" if shot.demo else "")
             try:
                 page = open_app(browser, url, shot.width, shot.height, timeout_s)
+                if shot.workspace:  # the cloud is the page's own
+                    set_value(app.page().part(ws_view).h_show, True)
                 if shot.demo:
                     wait_demo(page, timeout_s)
                 else:
@@ -379,8 +383,6 @@ def apply_shot(app, shot: Shot) -> None:
         run_study_part(app, shot.study)
     if shot.optimise:
         run_optimiser(app)
-    if shot.workspace:
-        app.workspace.h_show.value = True
     if shot.dtheta_deg is not None:
         # R5 first: the sliders keep to the wearer's range of motion, so the elbow is bent
         # before the shoulder turns (R4 low with R5 at 0 would be stopped at full extension)

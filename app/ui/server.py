@@ -2,7 +2,8 @@
 
 One prototype is shared by every tab (see ``state.py``). ``PrototypeApp`` is the panels'
 ``AppContext``: it holds the lock and the state, applies changes, and hands each ``Update`` to
-every panel. It builds no controls itself: each tab is a module in ``panels/``.
+every panel and then to every page's own parts (``pages.py``: each page's view is its own,
+the design is shared). It builds no controls itself: each tab is a module in ``panels/``.
 """
 
 from __future__ import annotations
@@ -19,9 +20,10 @@ from app.design.actuators import load_catalogue
 from app.design.design import Design
 from app.io.report import evaluate_movements
 from app.model.evaluate import Evaluation, evaluate
+from app.ui.pages import PageView
 from app.ui.panels.body import BodyPanel
 from app.ui.panels.compare import ComparePanel
-from app.ui.panels.demo import DemoPanel
+from app.ui.panels.demo import DemoPanel, DemoView
 from app.ui.panels.device import DevicePanel
 from app.ui.panels.files import FilesPanel
 from app.ui.panels.hand import HandGizmo
@@ -35,10 +37,20 @@ from app.ui.panels.tools import DesignTools
 from app.ui.panels.wearer import WearerPanel
 from app.ui.panels.workspace import WorkspacePanel
 from app.ui.scene import Scene
-from app.ui.state import AppContext, Change, Panel, PrototypeState, Sync, Update
+from app.ui.state import AppContext, Change, Page, Panel, PerPage, PrototypeState, Sync, Update
 
 P = TypeVar("P")
 DEMO_CAMERA_SHIFT_M = 0.12  # demo mode: the scene moves left of the panel by this much
+# What a page in demo mode hides for itself: the summary sentence, the torque and spring
+# tables, and the tab group (the wrapper three levels above its tab list). viser has no
+# per-page visibility of a shared element, so a style sheet sent to that page alone does it.
+PAGE_READY_HTML = '<div data-testid="page-ready"></div>'
+TECHNICAL_CSS = (
+    "<style>"
+    'div:has(> [data-testid="summary"]), div:has(> [data-testid="torques"]), '
+    'div:has(> [data-testid="springs"]), div:has(> div > div > [role="tablist"]) '
+    "{ display: none !important; }</style>"
+)
 
 # The tabs, in order: (title, icon, panel classes taking an AppContext, built top to bottom in
 # the tab). Adding a tab is one line; a panel module's class is found by its type (``panel``).
@@ -67,8 +79,8 @@ class PrototypeApp:
         self._state = PrototypeState(design=design)
         self._paper_cache: tuple[Design, dict[str, Evaluation]] | None = None
         self.last_update_ms = 0.0
-        self.demo_shifted = False
-        self._theme("large")
+        self.pages: dict[int, PageView] = {}  # client id -> its view
+        self._theme(self.gui, "large")
         self.scene = Scene(server)
         self.gui.add_markdown("**ExoProto** · Bilancia & Berselli (2021) exoskeleton, right arm")
         self.live = LiveReadouts(self)
@@ -80,15 +92,16 @@ class PrototypeApp:
         for title, icon, makers in TABS:
             with self.h_tabs.add_tab(title, icon=icon):
                 self.panels.extend(make(self) for make in makers)
-        with h_demo:
-            self.demo = DemoPanel(self, self.player, on_toggle=self._demo_toggled)
+        self.demo = DemoPanel(self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS)
         self._blocks.append(self.demo)
-        self._view: tuple[np.ndarray, np.ndarray] | None = None  # (look_at, position), world m
         self.server.on_client_connect(self._client_connected)
+        self.server.on_client_disconnect(self._client_gone)
         with self.lock:
             assert self._state.height_m is not None  # set by PrototypeState.__post_init__
             self.scene.load_robot(self._state.design, self._state.height_m)
-            self._set_camera()
+            cam = self.server.initial_camera  # every new page starts at the default view
+            look_at, position = self.default_view(0.0)
+            cam.look_at, cam.position, cam.fov = look_at, position, np.radians(45.0)
             self._publish(Update(self._state, self._state, self._state.evaluation(), "all"))
             self.live.ready = True
             self.live.status()
@@ -149,16 +162,19 @@ class PrototypeApp:
     def load(self) -> LoadRings:
         return self.panel(LoadRings)
 
-    def _demo_toggled(self, on: bool) -> None:
-        """Demo mode hides the tables above the tabs and the tabs, and narrows the panel (the
-        scene stays visible on a tablet in portrait)."""
-        for h in (self.live.h_summary, self.live.h_torques, self.live.h_springs, self.h_tabs):
-            h.visible = not on
-        self._theme("medium" if on else "large")
-        self._camera(shift_m=DEMO_CAMERA_SHIFT_M if on else 0.0)
+    def _demo_toggled(self, page: Page, on: bool) -> None:
+        """A page's demo mode (its DemoView hides the technical blocks for it) narrows that
+        page's panel and moves its camera (the scene stays visible on a tablet in portrait);
+        the other pages keep their view."""
+        self._theme(page.gui, "medium" if on else "large")
+        if page.camera is not None:
+            look_at, position = self.default_view(DEMO_CAMERA_SHIFT_M if on else 0.0)
+            # position first: viser moves look_at with the position, and not the reverse
+            page.camera.position, page.camera.look_at = position, look_at
 
-    def _theme(self, width: Literal["small", "medium", "large"]) -> None:
-        self.gui.configure_theme(
+    @staticmethod
+    def _theme(gui: viser.GuiApi, width: Literal["small", "medium", "large"]) -> None:
+        gui.configure_theme(
             titlebar_content=None,
             control_width=width,
             show_share_button=False,
@@ -194,6 +210,42 @@ class PrototypeApp:
             self.scene.set_pose(u.new.design, u.evaluation, joints)
             for p in (*self._blocks, *self.panels):
                 p.update(u)
+            for view in list(self.pages.values()):
+                for part in view.parts:
+                    part.update(u)
+
+    # ---- the pages: each has its own view ---------------------------------------------------
+    def open_page(
+        self,
+        gui: viser.GuiApi | None = None,
+        scene: viser.SceneApi | None = None,
+        camera: viser.CameraHandle | None = None,
+        key: int | None = None,
+    ) -> PageView:
+        """Build a page's own parts (its demo switch, its workspace controls) in ``gui`` and
+        ``scene`` (a client's; by default the shared ones: a stand-in page for tests) and
+        bring them up to the current state. ``key`` (the client id) files it in ``pages``."""
+        view = PageView(gui or self.gui, scene or self.server.scene, camera)
+        with self.lock:
+            for p in (*self._blocks, *self.panels):
+                if isinstance(p, PerPage):
+                    view.parts.append(p.attach(view))
+            s = self._state
+            u = Update(s, s, s.evaluation(), "all")
+            for part in view.parts:
+                part.update(u)
+            view.part(DemoView).ready(PAGE_READY_HTML)  # last: the page's parts are built
+            self.pages[id(view) if key is None else key] = view
+        return view
+
+    def page(self, client_id: int | None = None) -> PageView:
+        """The view of the page of ``client_id``, or of the only (or last) page opened."""
+        with self.lock:
+            if client_id is not None:
+                return self.pages[client_id]
+            if not self.pages:
+                raise LookupError("no page is open")
+            return list(self.pages.values())[-1]
 
     def paper_evaluations(self) -> dict[str, Evaluation]:
         """Mov 1-3 evaluated for the current design; computed once per design, shared by the
@@ -211,42 +263,42 @@ class PrototypeApp:
         self.server.stop()
         self.scene.close()
 
-    def _set_camera(self) -> None:
-        """A fixed default view of the mannequin's right side and the device."""
-        self._camera(0.0)
-
-    def _camera(self, shift_m: float) -> None:
-        """The default view, moved ``shift_m`` to the viewer's right (so the scene sits left of
-        the panel), for new pages and for every open one."""
+    def default_view(self, shift_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """(look_at, position), world m: the default view of the mannequin's right side and
+        the device, moved ``shift_m`` to the viewer's right (so the scene sits left of the
+        panel in demo mode)."""
         ev = evaluate(self._state.design, np.zeros(6))
         S = self.scene.to_world(ev.kinematics.S[0])
         target = np.array([S[0] + 0.15, S[1], S[2] - 0.35])
         offset = np.array([1.55, -2.0, 0.55])
         right = np.cross(-offset, [0.0, 0.0, 1.0])
         target = target + shift_m * right / np.linalg.norm(right)
-        cam = self.server.initial_camera
-        cam.look_at, cam.position, cam.fov = target, target + offset, np.radians(45.0)
-        self._view = (target, target + offset)
-        if shift_m or self.demo_shifted:
-            for client in self.server.get_clients().values():
-                client.camera.look_at, client.camera.position = target, target + offset
-        self.demo_shifted = bool(shift_m)
+        return target, target + offset
 
     def _client_connected(self, client: viser.ClientHandle) -> None:
-        """A page's first camera report (its 3D view has started) after the demo view moved the
-        camera: a page whose view started late missed the move (``?demo=1`` ticks the switch
-        as the page loads), and is moved now."""
+        """A new page: its own view (demo off, no overlays, the default camera). Its camera's
+        first report (its 3D view has started): a page whose view started after its demo
+        moved the camera (``?demo=1`` ticks the switch as the page loads) missed the move,
+        and is moved now."""
+        view = self.open_page(client.gui, client.scene, client.camera, key=client.client_id)
         first = [True]
 
         def reported(camera: viser.CameraHandle) -> None:
             if not first[0]:
                 return
             first[0] = False
-            view = self._view
-            if self.demo_shifted and view is not None and not np.allclose(camera.look_at, view[0]):
-                camera.look_at, camera.position = view
+            demo = view.parts and view.part(DemoView).on
+            want = self.default_view(DEMO_CAMERA_SHIFT_M)
+            if demo and not np.allclose(camera.look_at, want[0]):
+                camera.position, camera.look_at = want[1], want[0]
 
         client.camera.on_update(reported)
+
+    def _client_gone(self, client: viser.ClientHandle) -> None:
+        with self.lock:
+            view = self.pages.pop(client.client_id, None)
+            if view is not None:
+                view.close()
 
 
 def _geometry_key(s: PrototypeState) -> tuple:

@@ -12,7 +12,7 @@ import math
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Literal, Protocol
+from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 import viser
@@ -345,6 +345,26 @@ class Panel(Protocol):
     def update(self, u: Update) -> None: ...
 
     def close(self) -> None: ...
+
+
+class Page(Protocol):
+    """One browser page's own view (what belongs to it, not to the shared design): ``gui`` and
+    ``scene`` reach that page alone (viser's ``client.gui`` / ``client.scene``; a client
+    element may sit inside a shared folder), ``camera`` is its camera (None for a stand-in page
+    without a browser, in tests)."""
+
+    gui: viser.GuiApi
+    scene: viser.SceneApi
+    camera: viser.CameraHandle | None
+
+
+@runtime_checkable
+class PerPage(Protocol):
+    """A panel with a part of its own on every page (its view settings): ``attach`` builds that
+    part for ``page`` (under the app's lock) and returns it; the part then gets every
+    ``Update`` after the shared panels, until the page closes."""
+
+    def attach(self, page: Page) -> Panel: ...
 
 
 class Guard:

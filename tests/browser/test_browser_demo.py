@@ -16,6 +16,7 @@ from app.design.actuators import MOTOR_JOINTS, load_catalogue, motor_use
 from app.model.evaluate import evaluate
 from app.studies.movements import TABLE3_DEG
 from app.studies.workspace import spring_share
+from app.ui.panels.demo import DemoView
 from app.ui.screenshot import open_app, settled_screenshot, wait_demo
 
 pytestmark = pytest.mark.browser
@@ -36,8 +37,9 @@ _LAYOUT_JS = """
       l => l.textContent.trim() === 'Body size');
   return {buttons, preset: preset ? box(preset) : null,
           figures: box(document.querySelector('[data-testid="demo-figures"]')),
-          torques: !!document.querySelector('[data-testid="torques"]'),
-          tabs: document.querySelectorAll('[role=tab]').length,
+          torques: !!document.querySelector('[data-testid="torques"]')?.checkVisibility(),
+          tabs: [...document.querySelectorAll('[role=tab]')].filter(
+              t => t.checkVisibility()).length,
           w: innerWidth, h: innerHeight};
 }
 """
@@ -51,7 +53,7 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
     page = open_app(browser, url, width, height)
     try:
         wait_demo(page)
-        assert proto.demo.on
+        assert proto.page().part(DemoView).on
         layout = page.evaluate(_LAYOUT_JS)
         assert not layout["torques"] and layout["tabs"] == 0  # technical blocks hidden
         assert len(layout["buttons"]) == 3 and layout["preset"] is not None
@@ -72,7 +74,7 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
 
 
 def test_demo_movement_button_plays_it(exo, proto):
-    proto.demo.h_switch.value = True
+    proto.page().part(DemoView).h_switch.value = True  # the page's own switch
     exo.page.get_by_role("button", name="Mov 1 · overhead task 1").click()
     # the click reaches the server; the movement then plays to its end
     deadline = time.time() + 30

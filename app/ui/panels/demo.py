@@ -2,9 +2,12 @@
 the technical tabs and tables and shows a few large plain-language figures, a body-size
 picker and the movements as big buttons; the hand gizmo and the load rings stay in the scene.
 
-The mode is shared by every browser tab, like the rest of the prototype. ``?demo=1`` is read
-by the page itself: a tiny script in an HTML element (an image's error handler, since viser
-inserts HTML without running ``<script>``) ticks the switch once when the page opens.
+The mode belongs to each page (its view), not to the shared design: every page has its own
+switch and figures (``DemoView``, built in the page's own GUI inside the shared folder), and
+hides the technical blocks for itself alone with a style sheet in an element only it receives
+(viser has no per-page visibility of a shared element). ``?demo=1`` is read by the page
+itself: a tiny script in an HTML element (an image's error handler, since viser inserts HTML
+without running ``<script>``) ticks that page's switch once when the page opens.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
 from app.ui.readouts.demo import demo_figures, demo_moves_title, movement_words
-from app.ui.state import AppContext, Guard, Update
+from app.ui.state import AppContext, Guard, Page, Update
 from app.wearer import moments
 
 SWITCH_LABEL = "Demo mode"
@@ -37,79 +40,43 @@ URL_HOOK_HTML = (
 
 
 class DemoPanel:
-    """Built at the top of the panel. ``on_toggle(on)`` is the app's part of the switch (hide
-    the technical blocks, narrow the panel)."""
+    """The shared part, built at the top of the panel in ``box``: the address hook and what
+    every page's demo shares (the relief over a movement, cached per design). ``attach``
+    gives a page its own switch and figures. ``on_toggle(page, on)`` is the app's part of the
+    switch (narrow that page's panel, move its camera); ``hide_css`` is the style sheet that
+    hides the technical blocks, applied to a page while its demo is on."""
 
-    def __init__(self, ctx: AppContext, player: Player, on_toggle: Callable[[bool], None]):
+    def __init__(
+        self,
+        ctx: AppContext,
+        player: Player,
+        box: viser.GuiFolderHandle,
+        on_toggle: Callable[[Page, bool], None],
+        hide_css: str,
+    ):
         self.ctx = ctx
         self.player = player
+        self.box = box
+        self.hide_css = hide_css
         self._on_toggle = on_toggle
-        self._guard = Guard()
         self._relief_cache: tuple[tuple, float] | None = None
-        gui = ctx.gui
-        gui.add_html(URL_HOOK_HTML)
-        self.h_switch = gui.add_checkbox(
-            SWITCH_LABEL,
-            initial_value=False,
-            hint="Large plain figures for visitors; hides the technical tabs (also ?demo=1)",
-        )
-        self.h_switch.on_update(self._switch_cb)
-        self.h_figures = gui.add_html("", visible=False)
-        self.h_preset = gui.add_dropdown(
-            "Body size",
-            ("Custom", *PRESET_BY_LABEL),
-            initial_value=preset_label(ctx.state),
-            visible=False,
-        )
-        self.h_preset.on_update(self._preset_cb)
-        self.h_moves = gui.add_html(demo_moves_title(), visible=False)
-        self._buttons: dict[str, viser.GuiButtonHandle] = {}
-        self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
-        self._add_buttons()
-        player.on_movements_changed(self._add_buttons)
+        self.views: list[DemoView] = []
+        player.on_movements_changed(self._movements_changed)
 
-    @property
-    def on(self) -> bool:
-        return bool(self.h_switch.value)
+    def attach(self, page: Page) -> DemoView:
+        view = DemoView(self, page)
+        self.views.append(view)
+        return view
 
-    def _add_buttons(self) -> None:
-        with self.h_buttons:
-            for name in self.player.movements:
-                if name in self._buttons:
-                    continue
-                b = self.ctx.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
-                b.on_click(self._play(name))
-                self._buttons[name] = b
+    def _movements_changed(self) -> None:
+        for view in self.views:
+            view.add_buttons()
 
-    def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
-        """A button's callback: play movement ``name``."""
-        return lambda _e: self.player.play_movement(name)
-
-    def _switch_cb(self, _event: viser.GuiEvent) -> None:
-        with self.ctx.lock:
-            self.show(self.on)
-
-    def show(self, on: bool) -> None:
-        """Demo view on or off (call under the lock)."""
-        self._on_toggle(on)
-        for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
-            h.visible = on
-        if on:
-            self._draw(self.ctx.state.evaluation())
-
-    def _preset_cb(self, _event: viser.GuiEvent) -> None:
-        if not self._guard:
-            apply_preset(self.ctx, self.h_preset.value)
+    def toggled(self, page: Page, on: bool) -> None:
+        self._on_toggle(page, on)
 
     def update(self, u: Update) -> None:
-        if u.sync_all:
-            with self._guard:
-                set_value(self.h_preset, preset_label(u.new))
-        if self.on:
-            self._draw(u.evaluation)
-
-    def _draw(self, ev) -> None:
-        self.h_figures.content = demo_figures(ev, self.ctx.catalogue, relief=self.relief())
+        pass  # each page's DemoView draws its own figures
 
     def relief(self) -> tuple[float | None, str | None]:
         """The shoulder's relief with the springs only, %: over the movement being played
@@ -135,3 +102,98 @@ class DemoPanel:
 
     def close(self) -> None:
         pass
+
+
+class DemoView:
+    """One page's demo: its switch, figures, body-size picker and movement buttons, in the
+    page's own GUI inside the shared folder; off when the page opens."""
+
+    def __init__(self, panel: DemoPanel, page: Page):
+        self.panel = panel
+        self.page = page
+        self._guard = Guard()
+        self._on = False
+        ctx = panel.ctx
+        gui = page.gui
+        with panel.box:
+            self.h_hook = gui.add_html(URL_HOOK_HTML)
+            self.h_switch = gui.add_checkbox(
+                SWITCH_LABEL,
+                initial_value=False,
+                hint="Large plain figures for visitors; hides the technical tabs on this page "
+                "(also ?demo=1)",
+            )
+            self.h_switch.on_update(self._switch_cb)
+            self.h_figures = gui.add_html("", visible=False)
+            self.h_preset = gui.add_dropdown(
+                "Body size",
+                ("Custom", *PRESET_BY_LABEL),
+                initial_value=preset_label(ctx.state),
+                visible=False,
+            )
+            self.h_preset.on_update(self._preset_cb)
+            self.h_moves = gui.add_html(demo_moves_title(), visible=False)
+            self._buttons: dict[str, viser.GuiButtonHandle] = {}
+            self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
+        self.add_buttons()
+
+    @property
+    def on(self) -> bool:
+        return self._on
+
+    def add_buttons(self) -> None:
+        with self.h_buttons:
+            for name in self.panel.player.movements:
+                if name in self._buttons:
+                    continue
+                b = self.page.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
+                b.on_click(self._play(name))
+                self._buttons[name] = b
+
+    def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
+        """A button's callback: play movement ``name``."""
+        return lambda _e: self.panel.player.play_movement(name)
+
+    def _switch_cb(self, _event: viser.GuiEvent) -> None:
+        if self._guard:
+            return
+        with self.panel.ctx.lock:
+            self.show(bool(self.h_switch.value))
+
+    def show(self, on: bool) -> None:
+        """This page's demo view on or off, its switch too (call under the lock)."""
+        self._on = on
+        if self.h_switch.value != on:
+            with self._guard:
+                set_value(self.h_switch, on)
+        self.panel.toggled(self.page, on)
+        for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
+            h.visible = on
+        if on:
+            self._draw(self.panel.ctx.state.evaluation())
+
+    def ready(self, marker_html: str) -> None:
+        """Add ``marker_html`` (the page's ready signal) to the page's own address hook, once
+        every part of the page is built (one element fewer than a marker of its own)."""
+        self.h_hook.content = URL_HOOK_HTML + marker_html
+
+    def _preset_cb(self, _event: viser.GuiEvent) -> None:
+        if not self._guard:
+            apply_preset(self.panel.ctx, self.h_preset.value)
+
+    def update(self, u: Update) -> None:
+        if u.sync_all:
+            with self._guard:
+                set_value(self.h_preset, preset_label(u.new))
+        if self.on:
+            self._draw(u.evaluation)
+
+    def _draw(self, ev) -> None:
+        # the style sheet that hides the technical blocks rides with the figures: both are
+        # this page's alone, and shown only while its demo is on
+        figures = demo_figures(ev, self.panel.ctx.catalogue, relief=self.panel.relief())
+        self.h_figures.content = self.panel.hide_css + figures
+
+    def close(self) -> None:
+        if self in self.panel.views:
+            self.panel.views.remove(self)

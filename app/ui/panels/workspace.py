@@ -1,4 +1,10 @@
-"""Workspace tab: the cloud of reachable wrist positions (Fig. 9), coloured by a chosen value."""
+"""Workspace tab: the cloud of reachable wrist positions (Fig. 9), coloured by a chosen value.
+
+The cloud is a view setting of each page: every page has its own switch, point count,
+colouring and bench switch (``WorkspaceView``, in the page's own GUI inside the shared tab) and
+its cloud is drawn in that page's scene alone, so one person's cloud never covers the mannequin
+for another. The samples are shared: one per design, point count and bench switch.
+"""
 
 from __future__ import annotations
 
@@ -6,11 +12,12 @@ import numpy as np
 import viser
 
 from app.design.actuators import motor_use
+from app.design.design import Design
 from app.studies import workspace as ws
 from app.ui.readouts.common import NMM_PER_NM
 from app.ui.readouts.workspace import workspace_legend
 from app.ui.scene import ramp_colors
-from app.ui.state import AppContext, Update
+from app.ui.state import AppContext, Page, Update
 
 # Workspace colourings: label -> (unit, what it means in plain words, values per point).
 WORKSPACE_COLOURINGS = {
@@ -38,29 +45,73 @@ WORKSPACE_COLOURINGS = {
 }
 
 
+POINT_SIZE_M = 0.004
+
+
 class WorkspacePanel:
+    """The shared part: the tab's folder for the pages' controls, and the last samples."""
+
     def __init__(self, ctx: AppContext):
         self.ctx = ctx
-        gui = ctx.gui
-        self.h_show = gui.add_checkbox("Show workspace (Fig. 9)", initial_value=False)
-        self.h_n = gui.add_dropdown("Points", ("10000", "30000", "100000"), initial_value="10000")
-        self.h_colour = gui.add_dropdown(
-            "Colour by", tuple(WORKSPACE_COLOURINGS), initial_value="Arm weight carried by springs"
-        )
-        self.h_bench = gui.add_checkbox(
-            "Also poses a wearer cannot take",
-            initial_value=False,
-            hint="Off: only poses within the wearer's normal range of motion (elbow flexion and "
-            "arm elevation, AAOS). On: every pose within the device's joint limits (the paper's "
-            "Table 2; the elbow held at its initial angle, as Fig. 9), the device on a bench "
-            "without a wearer; those a wearer cannot take are grey",
-        )
-        self.h_legend = gui.add_html("")
+        self.box = ctx.gui.add_folder(None)
+        self._samples: dict[tuple[Design, int, bool], ws.Workspace] = {}
+
+    def attach(self, page: Page) -> WorkspaceView:
+        return WorkspaceView(self, page)
+
+    def sample(self, n: int, bench: bool) -> ws.Workspace:
+        """The cloud of ``n`` poses for the current design (shared by the pages; kept for the
+        current design only)."""
+        design = self.ctx.state.design
+        key = (design, n, bench)
+        if key not in self._samples:
+            self._samples = {k: v for k, v in self._samples.items() if k[0] == design}
+            self._samples[key] = ws.sample(design, n, bench=bench)
+        return self._samples[key]
+
+    def forget_samples(self) -> None:
+        """Drop the shared samples (a benchmark times the sampling)."""
+        self._samples = {}
+
+    def update(self, u: Update) -> None:
+        pass  # each page's WorkspaceView redraws its own cloud
+
+    def close(self) -> None:
+        pass
+
+
+class WorkspaceView:
+    """One page's cloud: its controls, legend and point cloud (off when the page opens)."""
+
+    def __init__(self, panel: WorkspacePanel, page: Page):
+        self.panel = panel
+        self.page = page
+        self.cloud: viser.PointCloudHandle | None = None
+        gui = page.gui
+        with panel.box:
+            self.h_show = gui.add_checkbox("Show workspace (Fig. 9)", initial_value=False)
+            self.h_n = gui.add_dropdown(
+                "Points", ("10000", "30000", "100000"), initial_value="10000"
+            )
+            self.h_colour = gui.add_dropdown(
+                "Colour by",
+                tuple(WORKSPACE_COLOURINGS),
+                initial_value="Arm weight carried by springs",
+            )
+            self.h_bench = gui.add_checkbox(
+                "Also poses a wearer cannot take",
+                initial_value=False,
+                hint="Off: only poses within the wearer's normal range of motion (elbow flexion "
+                "and arm elevation, AAOS). On: every pose within the device's joint limits (the "
+                "paper's Table 2; the elbow held at its initial angle, as Fig. 9), the device on "
+                "a bench without a wearer; those a wearer cannot take are grey",
+            )
+            self.h_legend = gui.add_html("")
         for h in (self.h_show, self.h_n, self.h_colour, self.h_bench):
             h.on_update(self._changed)
 
     def _changed(self, _event: viser.GuiEvent) -> None:
-        with self.ctx.lock:
+        with self.panel.ctx.lock:
             self.refresh()
 
     def update(self, u: Update) -> None:
@@ -68,23 +119,37 @@ class WorkspacePanel:
             self.refresh()
 
     def refresh(self) -> None:
-        """Sample, colour and send the cloud for the current design (call under the lock)."""
+        """Sample, colour and send this page's cloud for the current design (under the lock)."""
+        ctx = self.panel.ctx
         if not self.h_show.value:
-            self.ctx.scene.show_workspace(None, None)
+            if self.cloud is not None and self.cloud.visible:
+                self.cloud.visible = False
             self.h_legend.content = ""
             return
-        design = self.ctx.state.design
+        design = ctx.state.design
         bench = bool(self.h_bench.value)
-        sample = ws.sample(design, int(self.h_n.value), bench=bench)
+        sample = self.panel.sample(int(self.h_n.value), bench)
         name = self.h_colour.value
         unit, meaning, fn = WORKSPACE_COLOURINGS[name]
-        values = fn(sample.evaluation, self.ctx.catalogue)
+        values = fn(sample.evaluation, ctx.catalogue)
         ok = ws.wearable(design, sample.dtheta_rad) if bench else np.ones(len(values), bool)
         lo = float(np.min(values[ok])) if ok.any() else 0.0
         hi = float(np.max(values[ok])) if ok.any() else 0.0
         colors = ramp_colors(values, lo, hi)
         colors[~ok] = (150, 150, 150)
-        self.ctx.scene.show_workspace(sample.Q, colors)
+        pts = ctx.scene.to_world(sample.Q).astype(np.float32)
+        if self.cloud is None:
+            self.cloud = self.page.scene.add_point_cloud(
+                "/workspace",
+                points=pts,
+                colors=colors,
+                point_size=POINT_SIZE_M,
+                point_shape="circle",
+            )
+        else:
+            self.cloud.points = pts
+            self.cloud.colors = colors
+            self.cloud.visible = True
         self.h_legend.content = workspace_legend(
             name, unit, meaning, len(values), lo, hi, int((~ok).sum()) if bench else None
         )
