@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from exo_page import JOINT_LABELS, ExoPage, expected_torques_nmm
 
-from app.ui.screenshot import open_app, wait_revision_above
+from app.ui.screenshot import open_app, wait_demo, wait_revision_above
 
 pytestmark = pytest.mark.browser
 
@@ -109,3 +109,94 @@ def test_999_typed_shows_the_limit_75_with_a_note(page_at, proto):
     assert "999" in note and "highest" in note
     exo.wait_torques(expected_torques_nmm(proto.state.design, proto.state.dtheta_deg))
     assert np.isclose(proto.state.dtheta_deg[4], 75.0)
+
+
+# ---- nothing cut, covered or under the scrollbar (issue 29 item 6) ---------------------------
+SIZES = ((820, 1180), (1024, 600), (1280, 800), (1366, 768))
+SIZE_IDS = [f"{w}x{h}" for w, h in SIZES]
+
+# Every cell of the visible tables (and every figure of demo mode) against the panel: inside
+# its scroll viewport (not clipped) and left of its vertical scrollbar (not under it), and the
+# tables no wider than their box. Returns the offenders, [] when all is clear.
+_UNDER_SCROLLBAR_JS = """
+() => {
+  const panel = document.querySelector('[data-testid="floating-panel"]');
+  const vp = panel.querySelector('.mantine-ScrollArea-viewport').getBoundingClientRect();
+  const bars = [...panel.querySelectorAll(
+      '.mantine-ScrollArea-scrollbar[data-orientation=vertical]')]
+    .map(e => e.getBoundingClientRect()).filter(r => r.width > 0 && r.height > 0);
+  const limit = Math.min(vp.right, ...bars.map(r => r.left));
+  const bad = [];
+  const cells = [...panel.querySelectorAll('table.exo-t td, table.exo-t th'),
+      ...[...panel.querySelectorAll('[data-testid="demo-figures"] *')].filter(
+          e => !e.children.length)].filter(e => e.checkVisibility() && e.textContent.trim());
+  for (const e of cells) {
+    const r = e.getBoundingClientRect();
+    if (r.right > limit + 0.5 || r.left < vp.left - 0.5)
+      bad.push([e.textContent.trim().slice(0, 20), Math.round(r.left), Math.round(r.right),
+                Math.round(limit)]);
+  }
+  for (const t of panel.querySelectorAll('table.exo-t')) {
+    if (t.checkVisibility() && t.scrollWidth > t.parentElement.clientWidth + 0.5)
+      bad.push(['table wider than its box', t.scrollWidth, t.parentElement.clientWidth]);
+  }
+  return {bad, cells: cells.length, bars: bars.length};
+}
+"""
+
+
+# True when the panel's content is taller than the panel (it scrolls, and has a scrollbar).
+_OVERFLOWS_JS = """
+() => { const v = document.querySelector(
+    '[data-testid="floating-panel"] .mantine-ScrollArea-viewport');
+  return v.scrollHeight > v.clientHeight + 1; }
+"""
+_BAR_SHOWN_JS = """
+() => [...document.querySelectorAll('[data-testid="floating-panel"]'
+    + ' .mantine-ScrollArea-scrollbar[data-orientation=vertical]')].some(e => {
+  const r = e.getBoundingClientRect(); return r.width > 0 && r.height > 0; })
+"""
+
+
+def _clear_of_the_scrollbar(page) -> dict:
+    """Measure with the panel's scrollbar shown: it shows while the mouse is over the panel
+    (and for a moment after the content changes height), and covers what is beneath it."""
+    box = page.locator('[data-testid="floating-panel"]').bounding_box()
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    overflows = page.evaluate(_OVERFLOWS_JS)
+    if overflows:
+        page.wait_for_function(_BAR_SHOWN_JS, timeout=5_000)
+    got = page.evaluate(_UNDER_SCROLLBAR_JS)
+    assert got["cells"] > 0, got  # something was measured
+    assert got["bars"] == (1 if overflows else 0), got
+    assert got["bad"] == [], got["bad"]
+    page.mouse.move(0, 0)
+    return got
+
+
+@pytest.mark.parametrize(("width", "height"), SIZES, ids=SIZE_IDS)
+def test_no_figure_is_clipped_or_under_the_scrollbar(page_at, proto, width, height):
+    """The Pose tab's torque and spring tables (the % of each motor), the Design tools motor
+    table (its "use" column) and the Movements table (its R5 column): every cell inside the
+    panel and left of its scrollbar."""
+    page = page_at(width, height)
+    exo = ExoPage(page)
+    _clear_of_the_scrollbar(page)
+    exo.tab("Design tools")
+    page.wait_for_selector("[data-testid=size-R5]", state="visible", timeout=60_000)
+    _clear_of_the_scrollbar(page)
+    exo.tab("Movements")
+    page.get_by_text("R5", exact=True).first.wait_for(state="visible")
+    _clear_of_the_scrollbar(page)
+
+
+@pytest.mark.parametrize(("width", "height"), SIZES, ids=SIZE_IDS)
+def test_demo_figures_are_clear_of_the_scrollbar(browser, proto, width, height):
+    page = open_app(
+        browser, f"http://127.0.0.1:{proto.server.get_port()}/?demo=1", width, height, scene=False
+    )
+    try:
+        wait_demo(page)
+        _clear_of_the_scrollbar(page)
+    finally:
+        page.close()

@@ -20,11 +20,17 @@ import viser
 from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
+from app.ui.readouts.common import SCROLLBAR_PX
 from app.ui.readouts.demo import demo_figures, demo_moves_title, movement_words
 from app.ui.state import AppContext, Guard, Page, Update
 from app.wearer import moments
 
 SWITCH_LABEL = "Demo mode"
+# the figures keep clear of the panel's scrollbar (drawn over the panel's right edge)
+DEMO_LAYOUT_CSS = (
+    f'<style>[data-testid="demo-figures"]{{padding-right:{SCROLLBAR_PX}px;'
+    "box-sizing:border-box}</style>"
+)
 
 # Ticks the demo switch once per page when the address has ?demo=1 (demo=0 unticks it).
 URL_HOOK_HTML = (
@@ -192,7 +198,7 @@ class DemoView:
         # the style sheet that hides the technical blocks rides with the figures: both are
         # this page's alone, and shown only while its demo is on
         figures = demo_figures(ev, self.panel.ctx.catalogue, relief=self.panel.relief())
-        self.h_figures.content = self.panel.hide_css + figures
+        self.h_figures.content = self.panel.hide_css + DEMO_LAYOUT_CSS + figures
 
     def close(self) -> None:
         if self in self.panel.views:

@@ -26,9 +26,13 @@ MOTOR_WORDS = {
 LEVEL_COLOURS = {"ok": "#2f9e44", "high": "#e8a200", "over": "#e03131"}
 LEVEL_WORDS = {"ok": "fine", "high": "high", "over": "too high"}
 
+# viser's panel scrollbar is drawn over the panel's right edge (11 px wide in Chromium, 1.1.1):
+# the tables keep clear of it, so that their last column never sits under it
+SCROLLBAR_PX = 12
 # the tables' and notes' look, sent with each readout that uses the classes
 STYLE = (
-    "<style>.exo-t{width:100%;border-collapse:collapse;font-size:0.78em}"
+    f"<style>.exo-t{{width:calc(100% - {SCROLLBAR_PX}px);border-collapse:collapse;"
+    "font-size:0.78em}"
     ".exo-t td,.exo-t th{padding:1px 3px;text-align:right;white-space:nowrap}"
     ".exo-t th{font-weight:600;border-bottom:1px solid #8884}"
     ".exo-t td.l,.exo-t th.l{text-align:left;white-space:normal}"

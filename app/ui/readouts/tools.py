@@ -55,8 +55,8 @@ def sizing_html(verdict, stand_in: bool) -> str:
     note = "stand-in figures (FHA-C mini), " if stand_in else ""
     timing = f"{verdict.duration_s:g} s each, {verdict.profile}" if verdict.duration_s else ""
     return (
-        f"{STYLE}<table class='exo-t'><tr><th class='l'>Motor</th><th>hold N·mm</th>"
-        "<th>peak N·mm</th><th>RMS N·mm</th><th>smallest fit</th><th>use</th></tr>"
+        f"{STYLE}<table class='exo-t'><tr><th class='l'>Motor</th><th>hold<br>N·mm</th>"
+        "<th>peak<br>N·mm</th><th>RMS<br>N·mm</th><th>smallest<br>fit</th><th>use</th></tr>"
         f"{rows}</table><p class='exo-note'>Over {verdict.task} ({timing}) after the springs, "
         f"with motion. Fits = hold, peak and RMS × {verdict.margin:g} margin within the "
         f"continuous, peak and continuous ratings, speed within the top speed ({note}one model "
