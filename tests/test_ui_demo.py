@@ -3,7 +3,7 @@ figure each (the shoulder, the elbow, the cuffs' comfort against the discomfort 
 source), one line per movement, no technical labels. The readout functions with typed-in
 numbers; the panel's numbers against independent calls of app.wearer (wearer_report, the
 Wearer tab's and the report's route) and the wearer note's figures; the scene's labels off in
-demo mode, server side."""
+demo mode on its page alone, server side."""
 
 from __future__ import annotations
 
@@ -94,7 +94,10 @@ def test_the_figures_come_in_the_clinicians_order_without_technical_labels():
 def test_the_figures_at_a_pose_are_the_wearer_tabs():
     x = np.radians(POSE)
     figs = wearer_figures(PAPER, x[None], Cuffs())
-    doc = wearer_report(PAPER, x)  # the Wearer tab's document (motors on for the cuffs)
+    # the Wearer tab's document (motors on for the cuffs) in the rigid reading, the one demo
+    # mode shows (app.wearer.moments and cuffs with the device following the arm); the report's
+    # default is the elastic reading since the worn device settles (app.wearer.coupled)
+    doc = wearer_report(PAPER, x, coupling="rigid")
     assert figs.shoulder_pct == pytest.approx(doc["relief"]["shoulder_springs_only"]["mean_pct"],
                                               abs=0.005)  # fmt: skip
     assert figs.elbow_pct == pytest.approx(doc["relief"]["elbow_springs_only"]["mean_pct"],
@@ -116,7 +119,7 @@ def test_the_figures_over_a_movement_are_its_mean_relief_and_its_highest_pressur
     # the motors on (docs/wearer.md, the paper's design)
     assert round(figs.shoulder_pct) == 85 and round(figs.elbow_pct) == 88
     assert figs.cuff == "forearm" and round(figs.cuff_kpa, 1) == 10.1
-    doc = wearer_report(PAPER, x)
+    doc = wearer_report(PAPER, x, coupling="rigid")  # demo mode's reading (see above)
     peak = max(max(doc["cuffs"][c]["pressure_kpa"]) for c in ("upper_arm", "forearm"))
     assert figs.cuff_kpa == pytest.approx(peak, abs=5e-4) and figs.movement == "Mov 3"
 
@@ -132,21 +135,62 @@ def test_mov_3_is_said_with_the_wearer_notes_elbow():
 
 
 # ---- the panel, server side --------------------------------------------------------------------
-def test_demo_mode_shows_one_line_per_movement_and_hides_the_scenes_labels():
+class _OwnScene:
+    """A page's own scene (viser's ``client.scene``) without a browser: the labels it adds, by
+    name (a page's own node takes the place of a shared one of the same name for that page)."""
+
+    def __init__(self):
+        self.labels: dict[str, _OwnLabel] = {}
+
+    def add_label(self, name: str, text: str, *, visible: bool = True) -> _OwnLabel:
+        self.labels[name] = _OwnLabel(self, name, text, visible)
+        return self.labels[name]
+
+
+class _OwnLabel:
+    def __init__(self, scene: _OwnScene, name: str, text: str, visible: bool):
+        self.scene, self.name, self.text, self.visible = scene, name, text, visible
+
+    def remove(self) -> None:
+        del self.scene.labels[self.name]
+
+
+def test_demo_mode_shows_one_line_per_movement_and_hides_the_scenes_labels_on_its_page():
+    """The scene's labels are shared by every page, and a shared node's visibility is the same
+    on every page (viser 1.1.1): a page in demo mode hides them for itself alone, each under a
+    hidden label of its own of the same name; the shared labels, and another page's view of
+    them, stay as they are."""
+    from app.ui.panels.demo import DemoView
+
     with running_app() as app:
         app.pose.h_joints[5].value = POSE[5]
         app.pose.h_joints[4].value = POSE[4]
         labelled = [j for j, h in app.load.labels.items() if h.visible]
         assert labelled and app.wearer.scene.label.visible  # the designer's view has them
-        app.demo.h_switch.value = True
-        assert not any(h.visible for h in app.load.labels.values())
-        assert not app.wearer.scene.label.visible
-        assert all(r.visible for r in app.load.rings.values())  # the rings stay
-        for name, h in app.demo._lines.items():
-            mov = app.player.movements[name]
-            assert _text(h.content) == describe(app.state.design, mov.dtheta_rad)
-        html = app.demo.h_figures.content
-        assert "weight" not in _text(html).lower()
-        app.demo.h_switch.value = False
+        technical = sorted(
+            [f"{app.scene.robot.frame_name(j)}/load_label" for j in app.load.labels]
+            + ["/wearer/misalignment_label"]
+        )
+        assert sorted(app.demo.technical_labels()) == technical
+        scene, other_scene = _OwnScene(), _OwnScene()
+        page = app.open_page(app.server.gui, scene)  # type: ignore[arg-type]
+        other = app.open_page(app.server.gui, other_scene)  # type: ignore[arg-type]
+        demo = page.part(DemoView)
+        demo.h_switch.value = True
+        assert demo.on and not other.part(DemoView).on
+        assert sorted(scene.labels) == technical == demo.shadowed_labels
+        assert not any(h.visible for h in scene.labels.values())
+        assert other_scene.labels == {}  # the other page sees the shared labels
         assert [j for j, h in app.load.labels.items() if h.visible] == labelled
         assert app.wearer.scene.label.visible
+        assert all(r.visible for r in app.load.rings.values())  # the rings stay
+        assert set(demo._lines) == set(app.player.movements)
+        for name, h in demo._lines.items():
+            mov = app.player.movements[name]
+            assert _text(h.content) == describe(app.state.design, mov.dtheta_rad)
+        html = demo.h_figures.content
+        assert "weight" not in _text(html).lower()
+        app.pose.h_joints[4].value = 0.0  # an update while the demo is on keeps them hidden
+        assert sorted(scene.labels) == technical
+        demo.h_switch.value = False
+        assert scene.labels == {} and demo.shadowed_labels == []  # the shared ones show again

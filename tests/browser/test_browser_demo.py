@@ -14,6 +14,7 @@ import pytest
 from snapshots import check
 
 from app.studies.movements import TABLE3_DEG
+from app.ui.panels.demo import DemoView
 from app.ui.screenshot import open_app, settled_screenshot, wait_demo
 from app.wearer import moments, wearer_report
 
@@ -37,8 +38,9 @@ _LAYOUT_JS = r"""
   return {buttons, lines, preset: preset ? box(preset) : null,
           text: document.body.innerText,
           figures: box(document.querySelector('[data-testid="demo-figures"]')),
-          torques: !!document.querySelector('[data-testid="torques"]'),
-          tabs: document.querySelectorAll('[role=tab]').length,
+          torques: !!document.querySelector('[data-testid="torques"]')?.checkVisibility(),
+          tabs: [...document.querySelectorAll('[role=tab]')].filter(
+              t => t.checkVisibility()).length,
           w: innerWidth, h: innerHeight};
 }
 """
@@ -52,14 +54,18 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
     page = open_app(browser, url, width, height)
     try:
         wait_demo(page)
-        assert proto.demo.on
+        assert proto.page().part(DemoView).on
         layout = page.evaluate(_LAYOUT_JS)
         assert not layout["torques"] and layout["tabs"] == 0  # technical blocks hidden
         assert len(layout["buttons"]) == 3 and len(layout["lines"]) == 3
         assert layout["preset"] is not None
         for left, top, right, bottom in [*layout["buttons"], *layout["lines"], layout["preset"]]:
             assert left >= 0 and right <= width and top >= 0 and bottom <= height, layout
-        # the scene's technical labels are gone: no joint load in N·m, no misalignment
+        # the scene's technical labels (joint loads in N·m, the misalignment) are drawn in WebGL,
+        # not in the page's text: this page hides them for itself, each under a hidden label of
+        # its own of the same name (the picture below shows none); no table's N·m is left either
+        shadowed = proto.page().part(DemoView).shadowed_labels
+        assert shadowed == sorted(proto.demo.technical_labels()) and len(shadowed) == 7
         assert "N·m" not in layout["text"] and "misalignment" not in layout["text"]
         assert "weight" not in layout["text"]  # "effort" is kept, not "weight carried"
         x, d = np.radians(POSE), proto.state.design
@@ -68,7 +74,9 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
             so = getattr(moments.springs_only(d, x), f"{part}_magnitude_nmm")[0]
             text = page.locator(f'[data-testid="demo-{part}-pct"]').inner_text()
             assert text == f"{abs(100 * (1 - so / un)):.0f}%", part
-        doc = wearer_report(d, x)  # the cuffs with the motors on, as the Wearer tab
+        # the cuffs with the motors on, in the rigid reading demo mode shows (the device
+        # following the arm; the report's default is the elastic one)
+        doc = wearer_report(d, x, coupling="rigid")
         kpa = max(doc["cuffs"][c]["pressure_kpa"][0] for c in ("upper_arm", "forearm"))
         assert page.locator('[data-testid="demo-cuff-kpa"]').inner_text() == f"{kpa:.0f} kPa"
         source = page.locator('[data-testid="demo-threshold-source"]').inner_text()
@@ -79,7 +87,7 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
 
 
 def test_demo_movement_button_plays_it(exo, proto):
-    proto.demo.h_switch.value = True
+    proto.page().part(DemoView).h_switch.value = True  # the page's own switch
     exo.page.get_by_role("button", name="Mov 1", exact=True).click()
     # the click reaches the server; the movement then plays to its end
     deadline = time.time() + 30

@@ -4,9 +4,15 @@ with one figure (the shoulder, the elbow, the cuffs' comfort; app.wearer's numbe
 body-size picker and the movements as big buttons, each with one line on what it does to the
 arm; the hand gizmo, the load rings and the cuffs stay in the scene, their technical labels go.
 
-The mode is shared by every browser tab, like the rest of the prototype. ``?demo=1`` is read
-by the page itself: a tiny script in an HTML element (an image's error handler, since viser
-inserts HTML without running ``<script>``) ticks the switch once when the page opens.
+The mode belongs to each page (its view), not to the shared design: every page has its own
+switch, figures and lines (``DemoView``, built in the page's own GUI inside the shared folder),
+hides the technical blocks for itself alone with a style sheet in an element only it receives
+(viser has no per-page visibility of a shared element), and the scene's technical labels by
+shadowing each with a hidden label of its own of the same name (viser's ``client.scene``: a
+page's own node takes the place of a shared node of that name for that page). ``?demo=1`` is
+read by the page itself: a tiny script in an HTML element (an image's error handler, since
+viser inserts HTML without running ``<script>``) ticks that page's switch once when the page
+opens.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from app.design.design import Design
 from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
+from app.ui.readouts.common import SCROLLBAR_PX
 from app.ui.readouts.demo import (
     WearerFigures,
     demo_figures,
@@ -28,10 +35,15 @@ from app.ui.readouts.demo import (
     movement_words,
     movements_title,
 )
-from app.ui.state import AppContext, Guard, Update
+from app.ui.state import AppContext, Guard, Page, Update
 from app.wearer import Poses, anatomy, cuffs, moments
 
 SWITCH_LABEL = "Demo mode"
+# the figures keep clear of the panel's scrollbar (drawn over the panel's right edge)
+DEMO_LAYOUT_CSS = (
+    f'<style>[data-testid="demo-figures"]{{padding-right:{SCROLLBAR_PX}px;'
+    "box-sizing:border-box}</style>"
+)
 
 # Ticks the demo switch once per page when the address has ?demo=1 (demo=0 unticks it).
 URL_HOOK_HTML = (
@@ -47,83 +59,49 @@ URL_HOOK_HTML = (
 
 
 class DemoPanel:
-    """Built at the top of the panel. ``on_toggle(on)`` is the app's part of the switch (hide
-    the technical blocks, narrow the panel)."""
+    """The shared part, built at the top of the panel in ``box``: what every page's demo
+    shares (the wearer's figures over a movement, cached per design; each movement's line).
+    ``attach`` gives a page its own switch and figures. ``on_toggle(page, on)`` is the app's
+    part of the switch (narrow that page's panel, move its camera); ``hide_css`` is the style
+    sheet that hides the technical blocks, applied to a page while its demo is on;
+    ``technical_labels()`` names the shared scene's technical labels (joint loads in N·m, the
+    misalignment), which a page in demo mode hides for itself (``DemoView``)."""
 
-    def __init__(self, ctx: AppContext, player: Player, on_toggle: Callable[[bool], None]):
+    def __init__(
+        self,
+        ctx: AppContext,
+        player: Player,
+        box: viser.GuiFolderHandle,
+        on_toggle: Callable[[Page, bool], None],
+        hide_css: str,
+        technical_labels: Callable[[], list[str]] = list,
+    ):
         self.ctx = ctx
         self.player = player
+        self.box = box
+        self.hide_css = hide_css
         self._on_toggle = on_toggle
-        self._guard = Guard()
+        self.technical_labels = technical_labels
         self._movement_cache: tuple[tuple, WearerFigures] | None = None
+        self._lines: dict[str, str] = {}  # movement -> its line (from the design it first met)
         self.cuff_set = cuffs.Cuffs()  # the Wearer tab's cuffs (its defaults)
-        gui = ctx.gui
-        gui.add_html(URL_HOOK_HTML)
-        self.h_switch = gui.add_checkbox(
-            SWITCH_LABEL,
-            initial_value=False,
-            hint="Large plain figures for visitors; hides the technical tabs (also ?demo=1)",
-        )
-        self.h_switch.on_update(self._switch_cb)
-        self.h_figures = gui.add_html("", visible=False)
-        self.h_preset = gui.add_dropdown(
-            "Body size",
-            ("Custom", *PRESET_BY_LABEL),
-            initial_value=preset_label(ctx.state),
-            visible=False,
-        )
-        self.h_preset.on_update(self._preset_cb)
-        self.h_moves = gui.add_html(movements_title(), visible=False)
-        self._buttons: dict[str, viser.GuiButtonHandle] = {}
-        self._lines: dict[str, viser.GuiHtmlHandle] = {}
-        self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
-        self._add_buttons()
-        player.on_movements_changed(self._add_buttons)
+        self.views: list[DemoView] = []
+        player.on_movements_changed(self._movements_changed)
 
-    @property
-    def on(self) -> bool:
-        return bool(self.h_switch.value)
+    def attach(self, page: Page) -> DemoView:
+        view = DemoView(self, page)
+        self.views.append(view)
+        return view
 
-    def _add_buttons(self) -> None:
-        with self.h_buttons:
-            for name in self.player.movements:
-                if name in self._buttons:
-                    continue
-                b = self.ctx.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
-                b.on_click(self._play(name))
-                self._buttons[name] = b
-                line = describe(self.ctx.state.design, self.player.movements[name].dtheta_rad)
-                self._lines[name] = self.ctx.gui.add_html(movement_html(name, line))
+    def _movements_changed(self) -> None:
+        for view in self.views:
+            view.add_buttons()
 
-    def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
-        """A button's callback: play movement ``name``."""
-        return lambda _e: self.player.play_movement(name)
-
-    def _switch_cb(self, _event: viser.GuiEvent) -> None:
-        with self.ctx.lock:
-            self.show(self.on)
-
-    def show(self, on: bool) -> None:
-        """Demo view on or off (call under the lock)."""
-        self._on_toggle(on)
-        for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
-            h.visible = on
-        if on:
-            self._draw(self.ctx.state.evaluation())
-
-    def _preset_cb(self, _event: viser.GuiEvent) -> None:
-        if not self._guard:
-            apply_preset(self.ctx, self.h_preset.value)
+    def toggled(self, page: Page, on: bool) -> None:
+        self._on_toggle(page, on)
 
     def update(self, u: Update) -> None:
-        if u.sync_all:
-            with self._guard:
-                set_value(self.h_preset, preset_label(u.new))
-        if self.on:
-            self._draw(u.evaluation)
-
-    def _draw(self, ev) -> None:
-        self.h_figures.content = demo_figures(ev, self.ctx.catalogue, self.figures())
+        pass  # each page's DemoView draws its own figures
 
     def figures(self) -> WearerFigures:
         """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs): over the
@@ -139,8 +117,136 @@ class DemoPanel:
             return self._movement_cache[1]
         return wearer_figures(d, np.radians(self.ctx.state.dtheta_deg)[None], self.cuff_set)
 
+    def line(self, name: str) -> str:
+        """The line under movement ``name``'s button (``describe``), computed once per movement
+        for every page."""
+        if name not in self._lines:
+            movement = self.player.movements[name]
+            self._lines[name] = describe(self.ctx.state.design, movement.dtheta_rad)
+        return self._lines[name]
+
     def close(self) -> None:
         pass
+
+
+class DemoView:
+    """One page's demo: its switch, figures, body-size picker and movement buttons, in the
+    page's own GUI inside the shared folder; off when the page opens."""
+
+    def __init__(self, panel: DemoPanel, page: Page):
+        self.panel = panel
+        self.page = page
+        self._guard = Guard()
+        self._on = False
+        self._shadows: dict[str, viser.LabelHandle] = {}  # a shared label's name -> its shadow
+        ctx = panel.ctx
+        gui = page.gui
+        with panel.box:
+            self.h_hook = gui.add_html(URL_HOOK_HTML)
+            self.h_switch = gui.add_checkbox(
+                SWITCH_LABEL,
+                initial_value=False,
+                hint="Large plain figures for visitors; hides the technical tabs on this page "
+                "(also ?demo=1)",
+            )
+            self.h_switch.on_update(self._switch_cb)
+            self.h_figures = gui.add_html("", visible=False)
+            self.h_preset = gui.add_dropdown(
+                "Body size",
+                ("Custom", *PRESET_BY_LABEL),
+                initial_value=preset_label(ctx.state),
+                visible=False,
+            )
+            self.h_preset.on_update(self._preset_cb)
+            self.h_moves = gui.add_html(movements_title(), visible=False)
+            self._buttons: dict[str, viser.GuiButtonHandle] = {}
+            self._lines: dict[str, viser.GuiHtmlHandle] = {}
+            self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
+        self.add_buttons()
+
+    @property
+    def on(self) -> bool:
+        return self._on
+
+    def add_buttons(self) -> None:
+        with self.h_buttons:
+            for name in self.panel.player.movements:
+                if name in self._buttons:
+                    continue
+                b = self.page.gui.add_button(movement_words(name), icon=viser.Icon.PLAYER_PLAY)
+                b.on_click(self._play(name))
+                self._buttons[name] = b
+                line = movement_html(name, self.panel.line(name))
+                self._lines[name] = self.page.gui.add_html(line)
+
+    def _play(self, name: str) -> Callable[[viser.GuiEvent], None]:
+        """A button's callback: play movement ``name``."""
+        return lambda _e: self.panel.player.play_movement(name)
+
+    def _switch_cb(self, _event: viser.GuiEvent) -> None:
+        if self._guard:
+            return
+        with self.panel.ctx.lock:
+            self.show(bool(self.h_switch.value))
+
+    def show(self, on: bool) -> None:
+        """This page's demo view on or off, its switch too (call under the lock)."""
+        self._on = on
+        if self.h_switch.value != on:
+            with self._guard:
+                set_value(self.h_switch, on)
+        self.panel.toggled(self.page, on)
+        self._shade_labels()
+        for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
+            h.visible = on
+        if on:
+            self._draw(self.panel.ctx.state.evaluation())
+
+    def ready(self, marker_html: str) -> None:
+        """Add ``marker_html`` (the page's ready signal) to the page's own address hook, once
+        every part of the page is built (one element fewer than a marker of its own)."""
+        self.h_hook.content = URL_HOOK_HTML + marker_html
+
+    def _preset_cb(self, _event: viser.GuiEvent) -> None:
+        if not self._guard:
+            apply_preset(self.panel.ctx, self.h_preset.value)
+
+    def update(self, u: Update) -> None:
+        if u.sync_all:
+            with self._guard:
+                set_value(self.h_preset, preset_label(u.new))
+        if self.on:
+            self._shade_labels()  # a robot built again names its labels anew
+            self._draw(u.evaluation)
+
+    def _shade_labels(self) -> None:
+        """While this page's demo is on, each of the shared scene's technical labels is
+        shadowed for this page alone by a hidden label of the page's own under the same name
+        (viser's ``client.scene``: a page's own node takes the place of a shared node of that
+        name for that page, and the shared one, with its latest state, shows again once the
+        page's own is removed). A stand-in page (tests) shares the scene: it shadows nothing."""
+        if self.page.scene is self.panel.ctx.scene.server.scene:
+            return
+        want = set(self.panel.technical_labels()) if self._on else set()
+        for name in [n for n in self._shadows if n not in want]:
+            self._shadows.pop(name).remove()
+        for name in sorted(want - set(self._shadows)):
+            self._shadows[name] = self.page.scene.add_label(name, "", visible=False)
+
+    @property
+    def shadowed_labels(self) -> list[str]:
+        """The names of the shared labels this page hides for itself, sorted."""
+        return sorted(self._shadows)
+
+    def _draw(self, ev) -> None:
+        # the style sheet that hides the technical blocks rides with the figures: both are
+        # this page's alone, and shown only while its demo is on
+        figures = demo_figures(ev, self.panel.ctx.catalogue, self.panel.figures())
+        self.h_figures.content = self.panel.hide_css + DEMO_LAYOUT_CSS + figures
+
+    def close(self) -> None:
+        if self in self.panel.views:
+            self.panel.views.remove(self)
 
 
 def _pct(value: float) -> float | None:
