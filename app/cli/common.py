@@ -203,13 +203,14 @@ def check_port_free(host: str, port: int) -> None:
                 ) from None
 
 
-def check_dtheta(design: Design, dtheta_deg: np.ndarray) -> None:
-    """Refuse a ``--dtheta`` outside the design's permitted ranges (Table 2), naming the joint."""
+def check_dtheta(design: Design, dtheta_deg: np.ndarray, flag: str = "--dtheta") -> None:
+    """Refuse a ``flag`` (``--dtheta``, ``--pose``) outside the design's permitted ranges
+    (Table 2), naming the joint."""
     for i, v in enumerate(dtheta_deg):
         lo, hi = design.dtheta_min_deg[i], design.dtheta_max_deg[i]
         if not np.isfinite(v) or not lo <= v <= hi:
             raise CliError(
-                f"--dtheta D{i} = {v:g} is invalid: expected a finite increment within "
+                f"{flag} D{i} = {v:g} is invalid: expected a finite increment within "
                 f"the permitted range [{lo:g}, {hi:g}] deg of R{i}"
             )
 

@@ -140,6 +140,14 @@ def wearer_block(
     }
 
 
+def reading_words(coupling: str) -> str:
+    """Which reading of the worn device a block is, in plain words (``coupling``: "elastic" or
+    "rigid", app.wearer.wearer_report)."""
+    if coupling == "elastic":
+        return "the device at rest against the arm through elastic cuffs"
+    return "the device and the arm as one rigid body, aligned at the shoulder"
+
+
 def format_wearer(block: dict[str, Any]) -> list[str]:
     """Plain-text lines of :func:`wearer_block`."""
     rom = block["rom"]
@@ -148,11 +156,7 @@ def format_wearer(block: dict[str, Any]) -> list[str]:
     hl, hh = rom["humeral_elevation_range_deg"]
     names = list(block["movements"])
     over = "Mov 1-3" if names == ["mov1", "mov2", "mov3"] else ", ".join(names)
-    reading = (
-        "the device at rest against the arm through elastic cuffs"
-        if block.get("coupling") == "elastic"
-        else "the device and the arm as one rigid body, aligned at the shoulder"
-    )
+    reading = reading_words(block.get("coupling", "rigid"))
     lines = ["", f"The wearer's side over {over} ({reading}):"]
     if rom["within_rom"]:
         lines += _para(
