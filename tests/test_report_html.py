@@ -259,3 +259,18 @@ def test_the_cli_refuses_bad_input_in_one_line(argv, said, tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and said in err, err
     assert not (tmp_path / "r.html").exists()
+
+
+def test_the_files_tab_sends_the_report_of_the_pose_shown():
+    from helpers_ui import running_app
+
+    with running_app() as proto:
+        proto.apply(lambda s: s.with_pose(POSE), sync="all")
+        pose = proto.state.dtheta_deg
+        assert pose == POSE
+        tree = Tree(proto.files.report_html().decode())
+    ev = evaluate(Design(), np.radians(pose))
+    assert number(tree.by("data-testid", "torque-R4-holding").text) == pytest.approx(
+        ev.holding[0, 4] * NMM_PER_NM, abs=0.05 + 1e-9
+    )
+    assert tree.by("data-testid", "design-name").text == "the design in the browser"

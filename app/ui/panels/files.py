@@ -1,4 +1,4 @@
-"""Files tab: download and upload the design, download the URDF folder."""
+"""Files tab: download and upload the design, download the URDF folder and the one-page report."""
 
 from __future__ import annotations
 
@@ -34,6 +34,8 @@ class FilesPanel:
         up.on_upload(self._upload_cb)
         b = gui.add_button("Download URDF folder (zip)", icon=viser.Icon.DOWNLOAD)
         b.on_click(lambda e: send(e, "exoproto-urdf.zip", self.urdf_zip()))
+        b = gui.add_button("Download report (HTML)", icon=viser.Icon.DOWNLOAD)
+        b.on_click(lambda e: send(e, "exoproto-report.html", self.report_html()))
         self.h_msg = gui.add_html(error_html(None, "files-error"))
 
     def _design_json(self) -> bytes:
@@ -70,6 +72,15 @@ class FilesPanel:
                     if p.is_file():
                         zf.write(p, p.relative_to(root.parent))
         return buf.getvalue()
+
+    def report_html(self) -> bytes:
+        """The one-page report of ``report --html`` at the pose shown (app.io.report_html)."""
+        from app.io.report import report
+        from app.io.report_html import report_html
+
+        with self.ctx.lock:
+            design, pose = self.ctx.state.design, self.ctx.state.dtheta_deg
+        return report_html(report(design), design, pose, name="the design in the browser").encode()
 
     def update(self, u: Update) -> None:
         pass
