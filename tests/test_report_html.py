@@ -274,3 +274,17 @@ def test_the_files_tab_sends_the_report_of_the_pose_shown():
         ev.holding[0, 4] * NMM_PER_NM, abs=0.05 + 1e-9
     )
     assert tree.by("data-testid", "design-name").text == "the design in the browser"
+
+
+def test_a_part_that_breaks_a_rule_says_so_and_names_the_rule():
+    """examples/springs-parts.json: each part stays in its span but its anchor c = 10 mm is
+    closer to the joint than the coil's clearance allows (spring_clearance_mm)."""
+    from pathlib import Path
+
+    design = Design.load(Path(__file__).parent.parent / "examples" / "springs-parts.json")
+    tree = Tree(f"<div>{spring_section(design)}</div>")
+    for chk in spring_checks(design):
+        cell = tree.by("data-testid", f"check-{chk.joint}")
+        assert (cell.text, cell.attrs["data-outcome"]) == ("RULE NOT MET", check_outcome(chk))
+    assert tree.root.text.count("(spring_clearance_mm") == 3
+    assert "installation rule is not met" in tree.by("data-testid", "plain-springs").text

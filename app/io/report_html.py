@@ -28,7 +28,7 @@ from app.io.pose_svg import pose_svg
 from app.io.report_wearer import reading_words
 from app.model.evaluate import evaluate
 from app.model.springs import spring_checks
-from app.springs.parts import FAILED, PASSED, check_outcome, outcome_word
+from app.springs.parts import FAILED, PASSED, RULE_BROKEN, check_outcome, outcome_word
 from app.studies.sizing import motor_word
 from app.wearer.arm_angles import Angles
 
@@ -169,7 +169,8 @@ def torque_section(design: Design, dtheta_deg: np.ndarray) -> str:
 
 def spring_section(design: Design) -> str:
     rows = []
-    failed = []
+    failed: list[str] = []
+    broken: list[str] = []
     checks = spring_checks(design)
     idealised = any(c.part is None for c in checks)
     for chk in checks:
@@ -187,8 +188,11 @@ def spring_section(design: Design) -> str:
             + f'<td class="l {cls}" data-testid="check-{chk.joint}" data-outcome="{outcome}">'
             f"{html.escape(word)}</td>"
         )  # fmt: skip
-        if outcome != PASSED or chk.part is not None:  # an idealised spring's words: below
-            rows.append(f'<td></td><td class="w small" colspan="6">{html.escape(chk.words)}</td>')
+        if outcome == RULE_BROKEN:
+            broken.append(chk.joint)
+        said = "; ".join([chk.words, *(f"rule not met: {r}" for r in chk.broken_rules)])
+        if outcome != PASSED or chk.part is not None:  # an idealised spring's words: beside
+            rows.append(f'<td></td><td class="w small" colspan="6">{html.escape(said)}</td>')
     words = (
         "Each spring pulls from an anchor c above its joint to a point b along the link and "
         "stretches from its free length d0 at k newtons per mm. The check runs over "
@@ -199,6 +203,11 @@ def spring_section(design: Design) -> str:
             "be pushed)."
             if failed
             else "every spring stays in tension over it (never compressed)."
+        )
+        + (
+            f" <b>{', '.join(broken)}: an installation rule is not met</b> (named in the table)."
+            if broken
+            else ""
         )
     )
     head = ["spring", "what", "b", "c", "d0", "k", "check"]
