@@ -23,7 +23,7 @@ from app.ui.readouts.demo import (
     movement_line,
     relief_figure,
 )
-from app.wearer import Cuffs, moments, wearer_report
+from app.wearer import Cuffs, wearer_report
 
 PAPER = Design.paper()
 POSE = (0.0, -10.0, 30.0, 20.0, -40.0, -80.0)  # deg: the arm raised and the elbow bent
@@ -56,6 +56,9 @@ def test_the_shoulder_and_elbow_figures_say_less_or_more_effort():
     assert _text(more) == "Your elbow : 12% more effort over Mov 2"
     assert 'data-more="1"' in more and "#e03131" in more
     assert _text(relief_figure("elbow", None, " here")) == "Your elbow : needs no effort here"
+    # over twice the effort: how many times, not a share past 100%
+    assert _text(relief_figure("elbow", -924.0, " here")) == "Your elbow : 10× the effort here"
+    assert _text(relief_figure("elbow", -100.0, " here")) == "Your elbow : 100% more effort here"
 
 
 @pytest.mark.parametrize(
@@ -94,10 +97,10 @@ def test_the_figures_come_in_the_clinicians_order_without_technical_labels():
 def test_the_figures_at_a_pose_are_the_wearer_tabs():
     x = np.radians(POSE)
     figs = wearer_figures(PAPER, x[None], Cuffs())
-    # the Wearer tab's document (motors on for the cuffs) in the rigid reading, the one demo
-    # mode shows (app.wearer.moments and cuffs with the device following the arm); the report's
-    # default is the elastic reading since the worn device settles (app.wearer.coupled)
-    doc = wearer_report(PAPER, x, coupling="rigid")
+    # the Wearer tab's document (its default reading: the device at rest against the arm),
+    # motors on for the cuffs
+    doc = wearer_report(PAPER, x)
+    assert doc["coupling"] == "elastic"
     assert figs.shoulder_pct == pytest.approx(doc["relief"]["shoulder_springs_only"]["mean_pct"],
                                               abs=0.005)  # fmt: skip
     assert figs.elbow_pct == pytest.approx(doc["relief"]["elbow_springs_only"]["mean_pct"],
@@ -108,20 +111,21 @@ def test_the_figures_at_a_pose_are_the_wearer_tabs():
 
 
 def test_the_figures_over_a_movement_are_its_mean_relief_and_its_highest_pressure():
+    from app.io.report_wearer import ELASTIC_SAMPLES
     from app.studies.movements import paper_movement
 
     x = paper_movement("mov3").dtheta_rad
     figs = wearer_figures(PAPER, x, Cuffs(), "Mov 3")
-    relief = moments.task_relief(PAPER, x)
-    assert figs.shoulder_pct == pytest.approx(relief["shoulder_springs_only"]["mean_pct"], 1e-12)
-    assert figs.elbow_pct == pytest.approx(relief["elbow_springs_only"]["mean_pct"], rel=1e-12)
-    # the report's Mov 3 relief: shoulder 85%, elbow 88%; the forearm cuff's peak 10.1 kPa with
-    # the motors on (docs/wearer.md, the paper's design)
-    assert round(figs.shoulder_pct) == 85 and round(figs.elbow_pct) == 88
-    assert figs.cuff == "forearm" and round(figs.cuff_kpa, 1) == 10.1
-    doc = wearer_report(PAPER, x, coupling="rigid")  # demo mode's reading (see above)
+    # the report's wearer block reads Mov 3 at ELASTIC_SAMPLES poses: the same figures
+    sub = paper_movement("mov3", samples=ELASTIC_SAMPLES).dtheta_rad
+    doc = wearer_report(PAPER, sub)
+    for part in ("shoulder", "elbow"):
+        want = doc["relief"][f"{part}_springs_only"]["mean_pct"]
+        assert getattr(figs, f"{part}_pct") == pytest.approx(want, abs=0.005)
     peak = max(max(doc["cuffs"][c]["pressure_kpa"]) for c in ("upper_arm", "forearm"))
     assert figs.cuff_kpa == pytest.approx(peak, abs=5e-4) and figs.movement == "Mov 3"
+    # docs/wearer.md, the paper's design: Mov 3's shoulder relief with the springs only, 53%
+    assert round(figs.shoulder_pct) == 53
 
 
 def test_mov_3_is_said_with_the_wearer_notes_elbow():

@@ -16,7 +16,7 @@ from snapshots import check
 from app.studies.movements import TABLE3_DEG
 from app.ui.panels.demo import DemoView
 from app.ui.screenshot import open_app, settled_screenshot, wait_demo
-from app.wearer import moments, wearer_report
+from app.wearer import wearer_report
 
 pytestmark = pytest.mark.browser
 
@@ -69,14 +69,15 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
         assert "N·m" not in layout["text"] and "misalignment" not in layout["text"]
         assert "weight" not in layout["text"]  # "effort" is kept, not "weight carried"
         x, d = np.radians(POSE), proto.state.design
+        # the Wearer tab's reading: the device at rest against the arm (elastic cuffs)
+        doc = wearer_report(d, x)
         for part in ("shoulder", "elbow"):
-            un = getattr(moments.unassisted(d, x), f"{part}_magnitude_nmm")[0]
-            so = getattr(moments.springs_only(d, x), f"{part}_magnitude_nmm")[0]
+            un = doc[f"{part}_moment_nmm"]["unassisted"][0]
+            so = doc[f"{part}_moment_nmm"]["springs_only"][0]
             text = page.locator(f'[data-testid="demo-{part}-pct"]').inner_text()
-            assert text == f"{abs(100 * (1 - so / un)):.0f}%", part
-        # the cuffs with the motors on, in the rigid reading demo mode shows (the device
-        # following the arm; the report's default is the elastic one)
-        doc = wearer_report(d, x, coupling="rigid")
+            # over twice the effort reads as how many times (so / un), else the share in %
+            want = f"{so / un:.0f}×" if so > 2 * un else f"{abs(100 * (1 - so / un)):.0f}%"
+            assert text == want, part
         kpa = max(doc["cuffs"][c]["pressure_kpa"][0] for c in ("upper_arm", "forearm"))
         assert page.locator('[data-testid="demo-cuff-kpa"]').inner_text() == f"{kpa:.0f} kPa"
         source = page.locator('[data-testid="demo-threshold-source"]').inner_text()

@@ -23,6 +23,7 @@ import numpy as np
 import viser
 
 from app.design.design import Design
+from app.io.report_wearer import ELASTIC_SAMPLES
 from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
@@ -36,7 +37,7 @@ from app.ui.readouts.demo import (
     movements_title,
 )
 from app.ui.state import AppContext, Guard, Page, Update
-from app.wearer import Poses, anatomy, cuffs, moments
+from app.wearer import Poses, anatomy, cuffs, wearer_report
 
 SWITCH_LABEL = "Demo mode"
 # the figures keep clear of the panel's scrollbar (drawn over the panel's right edge)
@@ -256,25 +257,17 @@ def _pct(value: float) -> float | None:
 def wearer_figures(
     design: Design, dtheta_rad: np.ndarray, cuff_set: cuffs.Cuffs, movement: str | None = None
 ) -> WearerFigures:
-    """Demo mode's numbers at poses ``dtheta_rad`` (N, 6) rad: the relief of the mean effort
-    at the shoulder and the elbow with the springs alone (the report's and the Wearer tab's
-    relief, app.wearer.moments), and the higher cuff's peak pressure with the motors on
-    (app.wearer.cuffs, the Wearer tab's reading)."""
-    p = Poses(design, dtheta_rad)
-    un, so = moments.unassisted(design, p), moments.springs_only(design, p)
-    relief = {
-        part: _pct(
-            float(
-                moments.relief_pct(
-                    getattr(un, f"{part}_magnitude_nmm").mean(),
-                    getattr(so, f"{part}_magnitude_nmm").mean(),
-                )
-            )
-        )
-        for part in ("shoulder", "elbow")
-    }
-    loads = cuffs.cuff_loads(design, p, cuff_set, mode="device")
-    kpa = {c: float(loads.pressure_kpa(c).max()) for c in ("upper_arm", "forearm")}
+    """Demo mode's numbers at poses ``dtheta_rad`` (N, 6) rad, the Wearer tab's reading
+    (``wearer_report``: the device at rest against the arm through the elastic cuffs): the
+    relief of the mean effort at the shoulder and the elbow with the springs alone, and the
+    higher cuff's peak pressure with the motors on. A movement is read at ELASTIC_SAMPLES poses
+    spread over it (the report's wearer block does the same)."""
+    x = np.asarray(dtheta_rad)
+    if len(x) > ELASTIC_SAMPLES:
+        x = x[np.linspace(0, len(x) - 1, ELASTIC_SAMPLES).round().astype(int)]
+    doc = wearer_report(design, Poses(design, x), cuff_set=cuff_set)
+    relief = {p: doc["relief"][f"{p}_springs_only"]["mean_pct"] for p in ("shoulder", "elbow")}
+    kpa = {c: float(max(doc["cuffs"][c]["pressure_kpa"])) for c in ("upper_arm", "forearm")}
     cuff = max(kpa, key=lambda c: kpa[c])
     return WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
 

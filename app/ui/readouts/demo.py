@@ -116,12 +116,17 @@ def relief_figure(part: str, relief_pct: float | None, where: str) -> str:
     if relief_pct is None:
         shown, body = "", f"needs no effort{where}"
     else:
-        shown = f"{abs(relief_pct):.0f}%"
         more = relief_pct < 0
         colour = LEVEL_COLOURS["over" if more else "ok"]
+        if relief_pct < -100.0:  # over twice the effort: say how many times, not "924% more"
+            shown = f"{1.0 - relief_pct / 100.0:.0f}×"
+            words = f"the effort{where}"
+        else:
+            shown = f"{abs(relief_pct):.0f}%"
+            words = f"{'more' if more else 'less'} effort{where}"
         body = (
             f'<span style="{BIG};color:{colour}" data-testid="demo-{part}-pct">{shown}</span> '
-            f"{'more' if more else 'less'} effort{where}"
+            f"{words}"
         )
     return (
         f'<div data-testid="demo-{part}" data-pct="{"" if relief_pct is None else shown}" '
