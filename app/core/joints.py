@@ -25,3 +25,14 @@ SPRING_LINK = {"R1": "l1", "R4": "l4", "R5": "l5"}
 def spring_key(name: str, joint: str) -> str:
     """The design key of a spring's parameter: spring_key('d0', 'R4') = 'd04'."""
     return name + joint[1]
+
+
+# the joints in plain words, as the readouts and the reports say them
+JOINT_WORDS = {
+    "R0": "shoulder girdle, forward / back",
+    "R1": "shoulder girdle, up / down",
+    "R2": "shoulder, abduction",
+    "R3": "shoulder, horizontal swing",
+    "R4": "shoulder, flexion",
+    "R5": "elbow, forearm lift",
+}

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from app.core.joints import JOINT_WORDS
 from app.core.units import NMM_PER_NM
 from app.design.design import JOINTS, SPRING_JOINTS, Design
 from app.design.fields import DESCRIPTIONS, UNITS
@@ -34,15 +35,6 @@ from app.wearer.arm_angles import Angles
 
 __all__ = ["JOINT_WORDS", "report_html"]
 
-# the joints in plain words (as the browser's readouts say them, app.ui.readouts.common)
-JOINT_WORDS = {
-    "R0": "shoulder girdle, forward / back",
-    "R1": "shoulder girdle, up / down",
-    "R2": "shoulder, abduction",
-    "R3": "shoulder, horizontal swing",
-    "R4": "shoulder, flexion",
-    "R5": "elbow, forearm lift",
-}
 NMM = "N·mm"
 DISCOMFORT = "discomfort"
 

@@ -20,14 +20,13 @@ import importlib.util
 import os
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
 
 from app.design.design import Design
 from app.model.params import params
-from app.model.torques import PEAK_FIELDS, Peaks, peaks_numpy, torques_numpy
+from app.model.torques import PEAK_FIELDS, Peaks, peaks_numpy, thread_pool, torques_numpy
 
 __all__ = [
     "LOAD_MIN_ROWS",
@@ -50,14 +49,6 @@ LOAD_MIN_WORK = 2_000_000  # candidate-poses of a study from which the compiled 
 _PARALLEL_MIN_ROWS = 50_000  # below this one thread is faster than waking numba's pool
 _PARALLEL_MIN_CANDIDATES = 8
 _THREAD_CHUNK = 65_536  # rows per thread task of a large evaluation
-_POOL: ThreadPoolExecutor | None = None
-
-
-def _pool() -> ThreadPoolExecutor:
-    global _POOL
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)))
-    return _POOL
 
 
 _LOCK = threading.Lock()  # numba's workqueue layer must not run two parallel kernels at once
@@ -219,7 +210,7 @@ def torques_into(
         j = min(i + _THREAD_CHUNK, n)
         jit.torques_serial(p, theta0, dtheta[i:j], holding[i:j], spring[i:j], balanced[i:j])
 
-    list(_pool().map(run, range(0, n, _THREAD_CHUNK)))
+    list(thread_pool().map(run, range(0, n, _THREAD_CHUNK)))
 
 
 # ---- many designs, one pose set -------------------------------------------------------------

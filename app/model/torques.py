@@ -21,7 +21,8 @@ _PARALLEL_MIN = 200_000  # below this, threads cost more than they save
 _POOL: ThreadPoolExecutor | None = None
 
 
-def _pool() -> ThreadPoolExecutor:
+def thread_pool() -> ThreadPoolExecutor:
+    """The model's worker threads (numpy and the compiled kernel release the GIL), made once."""
     global _POOL
     if _POOL is None:
         _POOL = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)))
@@ -67,7 +68,7 @@ def torques_numpy(
 
     starts = range(0, n, _CHUNK)
     if n >= _PARALLEL_MIN:
-        list(_pool().map(run, starts))
+        list(thread_pool().map(run, starts))
     else:
         for i in starts:
             run(i)

@@ -7,16 +7,9 @@ import html
 import math
 from collections.abc import Iterable
 
+from app.core.joints import JOINT_WORDS  # noqa: F401 - the readouts say the joints so
 from app.core.units import MM_PER_M, NMM_PER_NM  # noqa: F401 - the readouts' unit factors
 
-JOINT_WORDS = {
-    "R0": "shoulder girdle, forward / back",
-    "R1": "shoulder girdle, up / down",
-    "R2": "shoulder, abduction",
-    "R3": "shoulder, horizontal swing",
-    "R4": "shoulder, flexion",
-    "R5": "elbow, forearm lift",
-}
 MOTOR_WORDS = {
     "R2": "shoulder, sideways",
     "R3": "shoulder, swing",
