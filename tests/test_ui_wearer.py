@@ -296,8 +296,9 @@ def test_demo_leads_with_the_shoulder_relief(fresh):
     demo.h_switch.value = True
     html = demo.h_figures.content
     x = np.radians(pose)
-    un = moments.unassisted(PAPER, x).shoulder_magnitude_nmm[0]
-    so = moments.springs_only(PAPER, x).shoulder_magnitude_nmm[0]
+    doc = wearer_report(PAPER, x)  # the Wearer tab's reading: the device at rest on the arm
+    un = doc["shoulder_moment_nmm"]["unassisted"][0]
+    so = doc["shoulder_moment_nmm"]["springs_only"][0]
     pct = 100.0 * (1.0 - so / un)
     assert html.index("demo-shoulder") < html.index("demo-elbow")  # the first
     assert _cell(html, "demo-shoulder-pct") == f"{pct:.0f}%"

@@ -125,13 +125,18 @@ def device(design: Design, dtheta_rad, motor_limits_nm: np.ndarray | None = None
     return p.once("device", compute) if motor_limits_nm is None else compute()
 
 
+RELIEF_MIN_NMM = 1.0  # an unassisted moment below this is "nothing needed": no share of it
+
+
 def relief_pct(unassisted_nmm: np.ndarray, assisted_nmm: np.ndarray) -> np.ndarray:
     """Per pose, 100 (1 - assisted / unassisted) of two magnitudes; NaN where nothing is
-    needed unassisted (negative: the device adds load)."""
+    needed unassisted (below RELIEF_MIN_NMM: a share of a rounding error means nothing;
+    negative: the device adds load)."""
     u = np.asarray(unassisted_nmm, dtype=float)
     a = np.asarray(assisted_nmm, dtype=float)
+    need = u >= RELIEF_MIN_NMM
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(u > 0, 100.0 * (1.0 - a / np.where(u > 0, u, 1.0)), np.nan)
+        return np.where(need, 100.0 * (1.0 - a / np.where(need, u, 1.0)), np.nan)
 
 
 def task_relief(design: Design, dtheta_rad) -> dict[str, dict[str, float]]:
