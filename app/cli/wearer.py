@@ -41,6 +41,15 @@ def register(sub) -> argparse.ArgumentParser:
         choices=TASKS,
         help="movements (Mov 1-3, the default) or workspace (a sample of wearable poses)",
     )
+    g.add_argument(
+        "--task",
+        metavar="NAME|F.csv",
+        help="a task written from the wearer's side, its postures weighted by their time shares: "
+        + ", ".join(_task_names())
+        + ", or a CSV with plane_of_elevation_deg, elevation_deg, axial_rotation_deg, "
+        "elbow_flexion_deg, share",
+    )
+    g.add_argument("--list-tasks", action="store_true", help="list the task library and exit")
     add_time_unit(sp)
     sp.add_argument(
         "--cuff-support",
@@ -67,6 +76,87 @@ def register(sub) -> argparse.ArgumentParser:
     o.add_argument("--json", action="store_true", help="machine-readable output")
     o.add_argument("--out", metavar="F.csv", help="write one row per pose to a CSV")
     return sp
+
+
+def _task_names() -> tuple[str, ...]:
+    from app.io.tasks import task_names
+
+    return task_names()
+
+
+def _list_tasks(design) -> str:
+    from app.io.tasks import library
+
+    lines = []
+    for name, task in library(design).items():
+        lines.append(f"{name} ({len(task.postures)} postures): {task.source}")
+    return "\n".join(lines)
+
+
+def _run_task(args: argparse.Namespace, design, rom) -> None:
+    """``--task NAME|F.csv``: the task's postures, the device at rest against the arm (or the
+    --coupling asked for), the share-weighted summary first."""
+    from app.io.tasks import load_task
+    from app.wearer import Cuffs, wearer_report
+    from app.wearer.tasks import posture_increments, task_summary
+
+    task = load_task(design, args.task)
+    dtheta = posture_increments(design, task.postures, rom, task.labels)
+    support = getattr(args, "cuff_support", "device")
+    fitted = getattr(args, "fitted", "initial")
+    coupling = getattr(args, "coupling", "elastic")
+    doc = wearer_report(design, dtheta, rom, Cuffs(), support, fitted, coupling)
+    shares = [q.share for q in task.postures]
+    doc["task"] = {
+        "name": task.name,
+        "source": task.source,
+        "postures": [
+            {
+                f: getattr(q, f)
+                for f in (
+                    "plane_of_elevation_deg",
+                    "elevation_deg",
+                    "axial_rotation_deg",
+                    "elbow_flexion_deg",
+                    "share",
+                )
+            }
+            for q in task.postures
+        ],  # fmt: skip
+        "summary": task_summary(doc, shares),
+    }
+    if getattr(args, "out", None):
+        _write_csv(Path(args.out), dtheta, doc)
+        print(f"wrote {len(dtheta)} poses to {args.out}")
+    elif getattr(args, "json", False):
+        print(json.dumps(doc, indent=2))
+    else:
+        print(_task_text(doc["task"]) + "\n" + _text(doc, [(task.name, dtheta)]))
+
+
+def _task_text(task: dict) -> str:
+    s = task["summary"]
+    n = len(task["postures"])
+    lines = [f"task {task['name']}: {n} posture{'s' if n > 1 else ''} ({task['source']})"]
+
+    def pct(v) -> str:
+        return "n/a: nothing to relieve" if v is None else f"{v}%"
+
+    for part in ("shoulder", "elbow"):
+        p = s[part]
+        lines.append(
+            f"{part}, share-weighted: {p['unassisted_nmm']:.0f} N*mm alone, "
+            f"{p['springs_only_nmm']:.0f} with the springs only (relief "
+            f"{pct(p['relief_springs_only_pct'])}), {p['device_nmm']:.0f} with the motors on "
+            f"(relief {pct(p['relief_device_pct'])})"
+        )
+    c = s["cuffs"]
+    lines.append(
+        f"cuffs at peak: upper arm {c['upper_arm']['peak_kpa']:.1f} kPa, forearm "
+        f"{c['forearm']['peak_kpa']:.1f} kPa; misalignment {s['misalignment_mm']['mean']:.1f} mm "
+        f"share-weighted, {s['misalignment_mm']['max']:.1f} mm largest"
+    )
+    return "\n".join(lines)
 
 
 def _segments(args: argparse.Namespace, design, rom) -> list[tuple[str, np.ndarray]]:
@@ -102,6 +192,12 @@ def run(args: argparse.Namespace) -> None:
 
     design = design_from_args(args)
     rom = rom_table(getattr(args, "rom", None) or getattr(args, "preset", None))
+    if getattr(args, "list_tasks", False):
+        print(_list_tasks(design))
+        return
+    if getattr(args, "task", None) is not None:
+        _run_task(args, design, rom)
+        return
     segments = _segments(args, design, rom)
     dtheta = np.vstack([x for _, x in segments])
     support = getattr(args, "cuff_support", "device")
