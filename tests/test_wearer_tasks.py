@@ -240,3 +240,18 @@ def test_command_runs_a_library_task_and_a_csv(tmp_path, capsys):
     _run("--list-tasks")
     listed = capsys.readouterr().out
     assert all(f"{name} (" in listed for name in task_names())
+
+
+def test_the_wearer_tab_task_picker_sets_the_first_posture():
+    from helpers_ui import running_app
+
+    with running_app(DESIGN) as proto:
+        proto.wearer.wait()
+        proto.wearer.h_task.value = "overhead_120"
+        x = np.radians([proto.state.dtheta_deg])
+        q = TASKS["overhead_120"].postures[0]
+        np.testing.assert_allclose(_angles_of(x), _table([q]), atol=1e-9)
+        proto.wearer.wait()
+        shown = proto.wearer.doc
+        assert shown is not None
+        assert shown["humeral_elevation_deg"][0] == pytest.approx(120.0, abs=1e-4)

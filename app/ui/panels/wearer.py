@@ -36,6 +36,7 @@ FOLLOW_LABEL = "Follow the shoulder (R0, R1)"
 # takes about 5% of it at this rate, too little to slow the events; an unthrottled worker
 # computing every pose of a fast drag would compete with them for the interpreter.
 MIN_INTERVAL_S = 0.05
+NO_TASK = "(none)"
 
 
 def _key(s: PrototypeState) -> tuple:
@@ -63,6 +64,16 @@ class WearerPanel:
             hint="Draw the cuffs coloured by pressure and the shoulder misalignment",
         )
         self.h_show.on_update(self._show_cb)
+        from app.io.tasks import task_names
+
+        self.h_task = gui.add_dropdown(
+            "Task posture",
+            (NO_TASK, *task_names()),
+            initial_value=NO_TASK,
+            hint="Set the pose to a task's first posture (app.wearer.tasks: the library, "
+            "with its sources; `wearer --list-tasks`)",
+        )
+        self.h_task.on_update(self._task_cb)
         d = ctx.state.design
         radii = (
             self.cuff_set.upper_arm_circumference_mm / (2 * np.pi),
@@ -85,6 +96,24 @@ class WearerPanel:
             return
         on = bool(self.h_follow.value)
         self.ctx.apply(lambda s: s.with_follow(on), sync="joints")
+
+    def _task_cb(self, _event: viser.GuiEvent) -> None:
+        name = str(self.h_task.value)
+        if self._guard or name == NO_TASK:
+            return
+        from dataclasses import replace
+
+        from app.io.tasks import load_task
+        from app.wearer.tasks import posture_increments
+
+        design = self.ctx.state.design
+        try:
+            first = replace(load_task(design, name).postures[0], share=1.0)
+            pose = np.degrees(posture_increments(design, [first])[0])
+        except ExoProtoError as exc:  # this design's ranges may not reach it
+            self.h_follow_note.content = error_html(str(exc), "wearer-task-error")
+            return
+        self.ctx.apply(lambda st: st.with_pose(pose), sync="joints")
 
     def _show_cb(self, _event: viser.GuiEvent) -> None:
         with self.ctx.lock:
