@@ -146,7 +146,7 @@ class _OwnScene:
     def __init__(self):
         self.labels: dict[str, _OwnLabel] = {}
 
-    def add_label(self, name: str, text: str, *, visible: bool = True) -> _OwnLabel:
+    def add_label(self, name: str, text: str, *, visible: bool = True, **_props) -> _OwnLabel:
         self.labels[name] = _OwnLabel(self, name, text, visible)
         return self.labels[name]
 
@@ -175,14 +175,14 @@ def test_demo_mode_shows_one_line_per_movement_and_hides_the_scenes_labels_on_it
             [f"{app.scene.robot.frame_name(j)}/load_label" for j in app.load.labels]
             + ["/wearer/misalignment_label"]
         )
-        assert sorted(app.demo.technical_labels()) == technical
+        assert sorted(app.technical_labels()) == technical
         scene, other_scene = _OwnScene(), _OwnScene()
         page = app.open_page(app.server.gui, scene)  # type: ignore[arg-type]
         other = app.open_page(app.server.gui, other_scene)  # type: ignore[arg-type]
         demo = page.part(DemoView)
         demo.h_switch.value = True
         assert demo.on and not other.part(DemoView).on
-        assert sorted(scene.labels) == technical == demo.shadowed_labels
+        assert sorted(scene.labels) == technical == app.hidden_labels(page)
         assert not any(h.visible for h in scene.labels.values())
         assert other_scene.labels == {}  # the other page sees the shared labels
         assert [j for j, h in app.load.labels.items() if h.visible] == labelled
@@ -197,4 +197,4 @@ def test_demo_mode_shows_one_line_per_movement_and_hides_the_scenes_labels_on_it
         app.pose.h_joints[4].value = 0.0  # an update while the demo is on keeps them hidden
         assert sorted(scene.labels) == technical
         demo.h_switch.value = False
-        assert scene.labels == {} and demo.shadowed_labels == []  # the shared ones show again
+        assert scene.labels == {} and app.hidden_labels(page) == []  # the shared ones again

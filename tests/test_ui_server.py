@@ -259,12 +259,17 @@ def test_load_rings_show_the_motor_torque_of_evaluate(app):
         offset_world = T[j][:3, :3] @ np.array(labels[j].position)
         np.testing.assert_allclose(offset_world, [0.0, 0.0, dz], atol=2e-3)
         assert labels[j].anchor == anchor
-    app.load.h_mode.value = "Holding torque (no springs)"
+    # the switch is each page's own: a stand-in page (sharing the scene) sets the shared one
+    from app.ui.panels.load import LoadView
+
+    view = app.open_page().part(LoadView)
+    view.h_mode.value = "Holding torque (no springs)"
     assert rings["R4"].scale == pytest.approx(
         RING_MIN_M + RING_PER_NM_M * abs(ev.holding[0, 4]), abs=6e-4
     )
-    app.load.h_mode.value = "Spring help"
+    view.h_mode.value = "Spring help"
     assert not rings["R2"].visible and rings["R1"].visible
+    assert view.own_nodes == []  # a stand-in page draws on the shared nodes themselves
 
 
 def test_keep_as_a_then_change_b_shows_both_and_their_difference(app):

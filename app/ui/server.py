@@ -37,7 +37,17 @@ from app.ui.panels.tools import DesignTools
 from app.ui.panels.wearer import WearerPanel
 from app.ui.panels.workspace import WorkspacePanel
 from app.ui.scene import Scene
-from app.ui.state import AppContext, Change, Page, Panel, PerPage, PrototypeState, Sync, Update
+from app.ui.state import (
+    AppContext,
+    Change,
+    Page,
+    Panel,
+    PerPage,
+    PrototypeState,
+    Sync,
+    TechnicalLabels,
+    Update,
+)
 
 P = TypeVar("P")
 DEMO_CAMERA_SHIFT_M = 0.12  # demo mode: the scene moves left of the panel by this much
@@ -92,9 +102,7 @@ class PrototypeApp:
         for title, icon, makers in TABS:
             with self.h_tabs.add_tab(title, icon=icon):
                 self.panels.extend(make(self) for make in makers)
-        self.demo = DemoPanel(
-            self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS, self._technical_labels
-        )
+        self.demo = DemoPanel(self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS)
         self._blocks.append(self.demo)
         self.server.on_client_connect(self._client_connected)
         self.server.on_client_disconnect(self._client_gone)
@@ -166,18 +174,30 @@ class PrototypeApp:
 
     def _demo_toggled(self, page: Page, on: bool) -> None:
         """A page's demo mode (its DemoView hides the technical blocks for it) narrows that
-        page's panel and moves its camera (the scene stays visible on a tablet in portrait);
-        the other pages keep their view."""
+        page's panel, hides the scene's technical labels for it (its overlay parts' own) and
+        moves its camera (the scene stays visible on a tablet in portrait); the other pages
+        keep their view."""
         self._theme(page.gui, "medium" if on else "large")
+        for part in page.parts if isinstance(page, PageView) else ():
+            if isinstance(part, TechnicalLabels):
+                part.show_technical(not on)
         if page.camera is not None:
             look_at, position = self.default_view(DEMO_CAMERA_SHIFT_M if on else 0.0)
             # position first: viser moves look_at with the position, and not the reverse
             page.camera.position, page.camera.look_at = position, look_at
 
-    def _technical_labels(self) -> list[str]:
+    def technical_labels(self) -> list[str]:
         """The names of the shared scene's technical labels, which a page in demo mode hides
-        for itself alone (app/ui/panels/demo.py): the joints' loads in N·m, the misalignment."""
+        for itself alone: the joints' loads in N·m, the misalignment."""
         return [h.name for h in self.load.labels.values()] + [self.wearer.scene.label.name]
+
+    @staticmethod
+    def hidden_labels(view: PageView) -> list[str]:
+        """The names of the shared labels ``view``'s page hides for itself, sorted."""
+        hidden: list[str] = []
+        for part in view.parts:
+            hidden.extend(getattr(part, "hidden_labels", ()))
+        return sorted(hidden)
 
     @staticmethod
     def _theme(gui: viser.GuiApi, width: Literal["small", "medium", "large"]) -> None:

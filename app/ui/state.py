@@ -426,6 +426,14 @@ class PerPage(Protocol):
     def attach(self, page: Page) -> Panel: ...
 
 
+@runtime_checkable
+class TechnicalLabels(Protocol):
+    """A page's part that draws technical labels in its page's scene (joint loads in N·m, the
+    misalignment): demo mode turns them off for that page (``show_technical(False)``)."""
+
+    def show_technical(self, on: bool) -> None: ...
+
+
 class Guard:
     """True, in the thread that entered it, while Python sets control values, so their own
     callbacks ignore the change. viser runs the callbacks of a value set from Python at once in

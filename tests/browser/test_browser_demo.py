@@ -64,8 +64,8 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
         # the scene's technical labels (joint loads in N·m, the misalignment) are drawn in WebGL,
         # not in the page's text: this page hides them for itself, each under a hidden label of
         # its own of the same name (the picture below shows none); no table's N·m is left either
-        shadowed = proto.page().part(DemoView).shadowed_labels
-        assert shadowed == sorted(proto.demo.technical_labels()) and len(shadowed) == 7
+        shadowed = proto.hidden_labels(proto.page())
+        assert shadowed == sorted(proto.technical_labels()) and len(shadowed) == 7
         assert "N·m" not in layout["text"] and "misalignment" not in layout["text"]
         assert "weight" not in layout["text"]  # "effort" is kept, not "weight carried"
         x, d = np.radians(POSE), proto.state.design

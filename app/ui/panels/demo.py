@@ -7,9 +7,10 @@ arm; the hand gizmo, the load rings and the cuffs stay in the scene, their techn
 The mode belongs to each page (its view), not to the shared design: every page has its own
 switch, figures and lines (``DemoView``, built in the page's own GUI inside the shared folder),
 hides the technical blocks for itself alone with a style sheet in an element only it receives
-(viser has no per-page visibility of a shared element), and the scene's technical labels by
-shadowing each with a hidden label of its own of the same name (viser's ``client.scene``: a
-page's own node takes the place of a shared node of that name for that page). ``?demo=1`` is
+(viser has no per-page visibility of a shared element); the scene's technical labels go for
+that page through its own overlay parts (the app's ``on_toggle``: each page part with
+``show_technical``, app/ui/panels/load.py and wearer.py, shadows the shared labels with hidden
+ones of its own of the same names). ``?demo=1`` is
 read by the page itself: a tiny script in an HTML element (an image's error handler, since
 viser inserts HTML without running ``<script>``) ticks that page's switch once when the page
 opens.
@@ -64,9 +65,8 @@ class DemoPanel:
     shares (the wearer's figures over a movement, cached per design; each movement's line).
     ``attach`` gives a page its own switch and figures. ``on_toggle(page, on)`` is the app's
     part of the switch (narrow that page's panel, move its camera); ``hide_css`` is the style
-    sheet that hides the technical blocks, applied to a page while its demo is on;
-    ``technical_labels()`` names the shared scene's technical labels (joint loads in N·m, the
-    misalignment), which a page in demo mode hides for itself (``DemoView``)."""
+    sheet that hides the technical blocks, applied to a page while its demo is on (the app's
+    ``on_toggle`` also hides the scene's technical labels for that page)."""
 
     def __init__(
         self,
@@ -75,14 +75,12 @@ class DemoPanel:
         box: viser.GuiFolderHandle,
         on_toggle: Callable[[Page, bool], None],
         hide_css: str,
-        technical_labels: Callable[[], list[str]] = list,
     ):
         self.ctx = ctx
         self.player = player
         self.box = box
         self.hide_css = hide_css
         self._on_toggle = on_toggle
-        self.technical_labels = technical_labels
         self._movement_cache: tuple[tuple, WearerFigures] | None = None
         self._lines: dict[str, str] = {}  # movement -> its line (from the design it first met)
         self.cuff_set = cuffs.Cuffs()  # the Wearer tab's cuffs (its defaults)
@@ -139,7 +137,6 @@ class DemoView:
         self.page = page
         self._guard = Guard()
         self._on = False
-        self._shadows: dict[str, viser.LabelHandle] = {}  # a shared label's name -> its shadow
         ctx = panel.ctx
         gui = page.gui
         with panel.box:
@@ -197,7 +194,6 @@ class DemoView:
             with self._guard:
                 set_value(self.h_switch, on)
         self.panel.toggled(self.page, on)
-        self._shade_labels()
         for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
             h.visible = on
         if on:
@@ -217,27 +213,7 @@ class DemoView:
             with self._guard:
                 set_value(self.h_preset, preset_label(u.new))
         if self.on:
-            self._shade_labels()  # a robot built again names its labels anew
             self._draw(u.evaluation)
-
-    def _shade_labels(self) -> None:
-        """While this page's demo is on, each of the shared scene's technical labels is
-        shadowed for this page alone by a hidden label of the page's own under the same name
-        (viser's ``client.scene``: a page's own node takes the place of a shared node of that
-        name for that page, and the shared one, with its latest state, shows again once the
-        page's own is removed). A stand-in page (tests) shares the scene: it shadows nothing."""
-        if self.page.scene is self.panel.ctx.scene.server.scene:
-            return
-        want = set(self.panel.technical_labels()) if self._on else set()
-        for name in [n for n in self._shadows if n not in want]:
-            self._shadows.pop(name).remove()
-        for name in sorted(want - set(self._shadows)):
-            self._shadows[name] = self.page.scene.add_label(name, "", visible=False)
-
-    @property
-    def shadowed_labels(self) -> list[str]:
-        """The names of the shared labels this page hides for itself, sorted."""
-        return sorted(self._shadows)
 
     def _draw(self, ev) -> None:
         # the style sheet that hides the technical blocks rides with the figures: both are

@@ -1,7 +1,10 @@
 """Wearer tab: the person inside the device. The wearer's angles against the normal range of
 motion, the effort the wearer's muscles make alone / with the springs / with the motors, the
 shoulder misalignment, the cuffs' pressure; a "follow the shoulder" box; in the scene, the cuffs
-coloured by pressure and the misalignment drawn.
+coloured by pressure and the misalignment drawn. Whether the scene shows them is each page's
+own setting (``WearerView``: its switch, and demo mode's hiding of the misalignment's label);
+the shared scene draws them for every page, and a page that hides them shadows them with
+hidden nodes of its own of the same names (viser 1.1.1's ``client.scene``).
 
 Every figure is app.wearer's (``wearer_report`` at the shown pose). That costs about 1.6 ms a
 pose (benchmarks/bench_wearer.py) and the drawing about 1 ms, together about as much as the rest
@@ -24,7 +27,7 @@ from app.design.kinematics import forward
 from app.ui.handles import set_value
 from app.ui.readouts.common import error_html
 from app.ui.readouts.wearer import PRESSURE_RGB, follow_html, wearer_html
-from app.ui.state import AppContext, Guard, PrototypeState, Update
+from app.ui.state import AppContext, Guard, Page, PrototypeState, Update
 from app.ui.wearer_scene import WearerScene
 from app.wearer import Cuffs, Poses, shoulder, wearer_report
 from app.wearer.anatomy import rom_table
@@ -57,12 +60,7 @@ class WearerPanel:
         )
         self.h_follow.on_update(self._follow_cb)
         self.h_follow_note = gui.add_html(follow_html(False, [], None))
-        self.h_show = gui.add_checkbox(
-            "Cuffs and shoulder in the scene",
-            initial_value=True,
-            hint="Draw the cuffs coloured by pressure and the shoulder misalignment",
-        )
-        self.h_show.on_update(self._show_cb)
+        self.box = gui.add_folder(None)  # each page's "Cuffs and shoulder" switch
         d = ctx.state.design
         radii = (
             self.cuff_set.upper_arm_circumference_mm / (2 * np.pi),
@@ -86,9 +84,8 @@ class WearerPanel:
         on = bool(self.h_follow.value)
         self.ctx.apply(lambda s: s.with_follow(on), sync="joints")
 
-    def _show_cb(self, _event: viser.GuiEvent) -> None:
-        with self.ctx.lock:
-            self.scene.set_visible(bool(self.h_show.value))
+    def attach(self, page: Page) -> WearerView:
+        return WearerView(self, page)
 
     def update(self, u: Update) -> None:
         s = u.new
@@ -194,3 +191,66 @@ class WearerPanel:
             self._cond.notify_all()
         if self._thread is not threading.current_thread():
             self._thread.join(timeout=10)
+
+
+class WearerView:
+    """One page's switch for the cuffs and the misalignment line (in the page's own GUI inside
+    the shared tab). Off, or with the technical labels off (demo mode: ``show_technical``), the
+    page hides the shared nodes for itself with hidden nodes of its own of the same names. A
+    stand-in page (tests) shares the scene: its switch hides the shared nodes."""
+
+    def __init__(self, panel: WearerPanel, page: Page):
+        self.panel = panel
+        self.page = page
+        self.technical = True
+        self._shadows: dict[str, viser.LabelHandle] = {}  # a shared node's name -> its shadow
+        with panel.box:
+            self.h_show = page.gui.add_checkbox(
+                "Cuffs and shoulder in the scene",
+                initial_value=True,
+                hint="Draw the cuffs coloured by pressure and the shoulder misalignment "
+                "(this page only)",
+            )
+        self.h_show.on_update(self._show_cb)
+
+    def _show_cb(self, _event: viser.GuiEvent) -> None:
+        with self.panel.ctx.lock:
+            self.refresh()
+
+    def show_technical(self, on: bool) -> None:
+        """This page's misalignment label on or off (demo mode turns it off)."""
+        with self.panel.ctx.lock:
+            self.technical = on
+            self.refresh()
+
+    def update(self, u: Update) -> None:
+        pass  # the shared scene follows the pose; the shadows are fixed nodes
+
+    def refresh(self) -> None:
+        """Shadow what this page must not show (under the lock)."""
+        sc = self.panel.scene
+        show = bool(self.h_show.value)
+        if self.page.scene is self.panel.ctx.scene.server.scene:
+            sc.set_visible(show)
+            return
+        label = sc.label.name
+        want = set() if show else {h.name for h in sc.cuffs.values()} | {sc.misalignment.name}
+        if not show or not self.technical:
+            want.add(label)
+        for name in [n for n in self._shadows if n not in want]:
+            self._shadows.pop(name).remove()
+        for name in sorted(want - set(self._shadows)):
+            self._shadows[name] = self.page.scene.add_label(name, "", visible=False)
+
+    @property
+    def shadowed(self) -> list[str]:
+        """The names of the shared nodes this page hides for itself, sorted."""
+        return sorted(self._shadows)
+
+    @property
+    def hidden_labels(self) -> list[str]:
+        """The names of the shared labels this page hides for itself."""
+        return [n for n in self.shadowed if n == self.panel.scene.label.name]
+
+    def close(self) -> None:
+        pass
