@@ -29,6 +29,7 @@ class PageView:
     scene: viser.SceneApi
     camera: viser.CameraHandle | None
     parts: list[Panel] = field(default_factory=list)
+    framed_aspect: float | None = None  # the aspect ratio its camera was last framed for
 
     def part(self, kind: type[P]) -> P:
         """The one part of type ``kind``."""

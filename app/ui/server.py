@@ -51,6 +51,13 @@ from app.ui.state import (
 
 P = TypeVar("P")
 DEMO_CAMERA_SHIFT_M = 0.12  # demo mode: the scene moves left of the panel by this much
+# A page in portrait (a tablet: its camera's aspect ratio below 1) has the panel over the
+# scene's right half: the scene moves left of it by this much, seen from this much farther
+# away, so that the arm from the shoulder to the hand is left of the panel (the demo's
+# narrower panel needs only DEMO_CAMERA_SHIFT_M). tests/browser/test_browser_layout.py
+# measures it.
+PORTRAIT_SHIFT_M = 0.30
+PORTRAIT_DISTANCE = 1.25
 # What a page in demo mode hides for itself: the summary sentence, the torque and spring
 # tables, and the tab group (the wrapper three levels above its tab list). viser has no
 # per-page visibility of a shared element, so a style sheet sent to that page alone does it.
@@ -182,9 +189,31 @@ class PrototypeApp:
             if isinstance(part, TechnicalLabels):
                 part.show_technical(not on)
         if page.camera is not None:
-            look_at, position = self.default_view(DEMO_CAMERA_SHIFT_M if on else 0.0)
-            # position first: viser moves look_at with the position, and not the reverse
-            page.camera.position, page.camera.look_at = position, look_at
+            self._frame(page, page.camera, on)
+
+    def page_view(self, aspect: float, demo: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(look_at, position), world m: a page's starting view for its camera's aspect ratio
+        (width / height) and its demo mode: the arm left of the panel (``default_view``)."""
+        if aspect < 1.0 and not demo:
+            return self.default_view(PORTRAIT_SHIFT_M, PORTRAIT_DISTANCE)
+        return self.default_view(DEMO_CAMERA_SHIFT_M if demo else 0.0)
+
+    def _frame(self, page: Page, camera: viser.CameraHandle, demo: bool) -> None:
+        """Put ``page``'s camera at its starting view for its aspect ratio and demo mode."""
+        look_at, position = self.page_view(float(camera.aspect), demo)
+        # position first: viser moves look_at with the position, and not the reverse
+        camera.position, camera.look_at = position, look_at
+        if isinstance(page, PageView):
+            page.framed_aspect = float(camera.aspect)
+
+    @staticmethod
+    def framed(view: PageView) -> bool:
+        """Whether ``view``'s camera is at the starting view for its reported aspect ratio."""
+        return (
+            view.framed_aspect is not None
+            and view.camera is not None
+            and (abs(view.framed_aspect - float(view.camera.aspect)) < 1e-6)
+        )
 
     def technical_labels(self) -> list[str]:
         """The names of the shared scene's technical labels, which a page in demo mode hides
@@ -290,34 +319,35 @@ class PrototypeApp:
         self.server.stop()
         self.scene.close()
 
-    def default_view(self, shift_m: float) -> tuple[np.ndarray, np.ndarray]:
+    def default_view(self, shift_m: float, distance: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """(look_at, position), world m: the default view of the mannequin's right side and
         the device, moved ``shift_m`` to the viewer's right (so the scene sits left of the
-        panel in demo mode)."""
+        panel in demo mode or in portrait), from ``distance`` times as far."""
         ev = evaluate(self._state.design, np.zeros(6))
         S = self.scene.to_world(ev.kinematics.S[0])
         target = np.array([S[0] + 0.15, S[1], S[2] - 0.35])
         offset = np.array([1.55, -2.0, 0.55])
         right = np.cross(-offset, [0.0, 0.0, 1.0])
         target = target + shift_m * right / np.linalg.norm(right)
-        return target, target + offset
+        return target, target + distance * offset
 
     def _client_connected(self, client: viser.ClientHandle) -> None:
         """A new page: its own view (demo off, no overlays, the default camera). Its camera's
-        first report (its 3D view has started): a page whose view started after its demo
-        moved the camera (``?demo=1`` ticks the switch as the page loads) missed the move,
-        and is moved now."""
+        reports: once it reports its aspect ratio (its 3D view has started), and again when
+        that changes (a tablet turned, a window resized), the page's camera is framed for it
+        (``page_view``: in portrait the arm moves left of the panel; a page whose demo was
+        ticked by ``?demo=1`` before its view started gets the demo's camera)."""
         view = self.open_page(client.gui, client.scene, client.camera, key=client.client_id)
-        first = [True]
 
         def reported(camera: viser.CameraHandle) -> None:
-            if not first[0]:
+            seen = view.framed_aspect
+            aspect = float(camera.aspect)
+            if seen is not None and (seen < 1.0) == (aspect < 1.0):
+                view.framed_aspect = aspect  # the same shape: the user's camera stays
                 return
-            first[0] = False
-            demo = view.parts and view.part(DemoView).on
-            want = self.default_view(DEMO_CAMERA_SHIFT_M)
-            if demo and not np.allclose(camera.look_at, want[0]):
-                camera.position, camera.look_at = want[1], want[0]
+            with self.lock:
+                demo = bool(view.parts) and view.part(DemoView).on
+                self._frame(view, camera, demo)
 
         client.camera.on_update(reported)
 

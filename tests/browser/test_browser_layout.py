@@ -4,6 +4,8 @@ and a number box shows the value the model uses."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 from exo_page import JOINT_LABELS, ExoPage, expected_torques_nmm
@@ -198,5 +200,76 @@ def test_demo_figures_are_clear_of_the_scrollbar(browser, proto, width, height):
     try:
         wait_demo(page)
         _clear_of_the_scrollbar(page)
+    finally:
+        page.close()
+
+
+# The panel's box (the element holding the tab list that is as tall as the panel: the floating
+# panel at a laptop's width, a bottom sheet on a narrow page) and the 3D canvas, in CSS pixels.
+_BOXES_JS = """
+() => {
+  const box = e => { const r = e.getBoundingClientRect();
+    return [r.left, r.top, r.right, r.bottom]; };
+  const canvas = document.querySelector('canvas[data-engine]');
+  let e = document.querySelector('[role=tablist]');
+  let panel = null;
+  while (e && e !== document.body) {
+    const s = getComputedStyle(e);
+    if (['fixed', 'absolute'].includes(s.position) && e.getBoundingClientRect().width > 150) {
+      panel = e; }
+    e = e.parentElement;
+  }
+  return {canvas: box(canvas), panel: panel && box(panel)};
+}
+"""
+
+
+def _pixels(camera, points: np.ndarray, canvas: list[float]) -> np.ndarray:
+    """Points (N, 3) world m through a pinhole camera (viser's: ``position``, ``look_at``,
+    ``up_direction``, vertical ``fov`` rad) onto the canvas box (left, top, right, bottom)."""
+    pos, at = np.asarray(camera.position), np.asarray(camera.look_at)
+    forward = (at - pos) / np.linalg.norm(at - pos)
+    right = np.cross(forward, np.asarray(camera.up_direction))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    left, top, r, bottom = canvas
+    w, h = r - left, bottom - top
+    f = (h / 2) / np.tan(camera.fov / 2)
+    rel = points - pos
+    z = rel @ forward
+    assert (z > 0).all()  # in front of the camera
+    x = left + w / 2 + f * (rel @ right) / z
+    y = top + h / 2 - f * (rel @ up) / z
+    return np.stack([x, y], axis=1)
+
+
+@pytest.mark.parametrize(("width", "height"), [(820, 1180), (1024, 600), (1280, 800), (1366, 768)])
+def test_the_arm_is_in_the_scene_left_of_the_panel(browser, proto, width, height):
+    """The model's shoulder S and hand point Q (app.design.kinematics.forward, in the world
+    frame as the scene draws them), projected through the page's own camera, lie inside the
+    canvas and left of the panel, on a laptop and on a tablet in portrait."""
+    from app.design.kinematics import forward, theta_rad
+
+    page = open_app(browser, f"http://127.0.0.1:{proto.server.get_port()}", width, height)
+    try:
+        (view,) = proto.pages.values()
+        camera = view.camera
+        # the page's camera once it has reported its own aspect ratio and the app framed it
+        deadline = time.time() + 15
+        while abs(camera.aspect - width / height) > 0.02 or not proto.framed(view):
+            assert time.time() < deadline, (camera.aspect, width / height)
+            time.sleep(0.1)
+        boxes = page.evaluate(_BOXES_JS)
+        d = proto.state.design
+        kin = forward(d, theta_rad(d, np.radians(proto.state.dtheta_deg)[None]))
+        points = proto.scene.to_world(np.stack([kin.S[0], kin.Q[0]]))
+        (sx, sy), (qx, qy) = _pixels(camera, points, boxes["canvas"])
+        left, top, right, bottom = boxes["canvas"]
+        assert boxes["panel"] is not None, boxes
+        panel_left = boxes["panel"][0]
+        assert left < panel_left < right, boxes  # the panel floats over the scene's right side
+        for name, x, y in (("S", sx, sy), ("Q", qx, qy)):
+            assert left <= x <= right and top <= y <= bottom, (name, x, y, boxes)
+            assert x < panel_left, (name, x, panel_left, boxes)
     finally:
         page.close()
