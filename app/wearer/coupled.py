@@ -50,6 +50,7 @@ from app.design.design import Design
 from app.design.kinematics import as_batch, forward, theta_rad
 from app.model import springs as model_springs
 from app.model import statics
+from app.model.evaluate import within_limits
 from app.model.torques import torques_numpy
 from app.wearer import shoulder
 from app.wearer.cuffs import Cuffs
@@ -79,7 +80,7 @@ class Equilibrium:
     """The worn device at rest, N poses. Angles rad; lengths m; forces N; moments N*m.
 
     dtheta_wearer (N, 6): the posture's pose (the sliders); dtheta (N, 6): the device's angles
-    at equilibrium; free (6,) bool: the joints that found their angle; at_stop (N, 6) bool and
+    at equilibrium (every joint free to find it); at_stop (N, 6) bool and
     stop_torque_nm (N, 6): joints held by a Table 2 stop and the torque the stop carries;
     centre_m (N, 3): the wearer's glenohumeral centre G; misalignment_m (N, 3): G - S;
     cuff_force_n (N, 2, 3): each cuff's force on the device (upper arm, forearm), world frame;
@@ -91,7 +92,6 @@ class Equilibrium:
     motors: str
     dtheta_wearer: np.ndarray
     dtheta: np.ndarray
-    free: np.ndarray
     at_stop: np.ndarray
     stop_torque_nm: np.ndarray
     centre_m: np.ndarray
@@ -277,15 +277,15 @@ def equilibrium(
 ) -> Equilibrium:
     """The device at rest on the wearer holding the posture of increments ``dtheta_rad``
     ((6,) or (N, 6) rad, within Table 2), ``motors`` 'off' or 'on' (see the module), the cuffs
-    ``cuffs`` (default Cuffs()), the shoulder fitted as ``fitted``. Newton's method from the
-    aligned pose, with damping, each joint kept within its Table 2 range."""
+    ``cuffs`` (default Cuffs()), the shoulder fitted as ``fitted``. From the aligned pose along
+    the gradient flow (implicit Euler steps that become Newton's, see MU_START), each joint
+    kept within its Table 2 range; every joint is free (R0 and R1 have no motor, the motors
+    deliver a torque)."""
     if motors not in MOTORS:
         raise InputError("motors", motors, f"one of {', '.join(repr(m) for m in MOTORS)}")
     if not (isinstance(torsion_nm_per_deg, int | float) and torsion_nm_per_deg > 0):
         raise InputError("torsion_nm_per_deg", torsion_nm_per_deg, "a stiffness > 0 N*m/deg")
     cuffs = Cuffs() if cuffs is None else cuffs
-    from app.model.evaluate import within_limits
-
     dth_w = within_limits(design, as_batch(dtheta_rad))
     th_w = theta_rad(design, dth_w)
     th0 = np.radians(np.asarray(design.theta0_deg))
@@ -293,7 +293,6 @@ def equilibrium(
     k, rho = cuff_springs(cuffs, torsion_nm_per_deg)
     arm = wearer_arm(design, th_w, cuffs, rho, fitted)
     device = device_bodies(design)
-    free = np.ones(6, dtype=bool)  # every joint finds its angle
     tau_m = np.zeros_like(th_w)
     if motors == "on":
         tau_m[:, 2:6] = torques_numpy(design, dth_w, th0)[2][:, 2:6]
@@ -326,8 +325,7 @@ def equilibrium(
     at_stop = at_lo | at_hi
     residual = np.abs(np.where(at_stop, 0.0, f)).max(axis=1)
 
-    return _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho,
-                   residual, it)  # fmt: skip
+    return _result(design, motors, dth_w, th, th0, at_stop, f, arm, k, cuffs, rho, residual, it)
 
 
 def _held(f: np.ndarray, th: np.ndarray, lo: np.ndarray, hi: np.ndarray):
@@ -385,7 +383,7 @@ def _newton_step(design, th, arm, k, cuffs, rho, tau_motor, device, f, r, mu) ->
     return step * np.minimum(1.0, MAX_STEP_RAD / np.maximum(largest, 1e-300))
 
 
-def _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho, residual, it):
+def _result(design, motors, dth_w, th, th0, at_stop, f, arm, k, cuffs, rho, residual, it):
     kin = forward(design, th)
     p_dev = _points_jacobian(design, th, cuffs, rho, np.zeros((len(th), 3)))[0]
     f_dev = -k[None, :, None] * (p_dev - arm.points)  # on the device, per spring point
@@ -400,7 +398,6 @@ def _result(design, motors, dth_w, th, th0, free, at_stop, f, arm, k, cuffs, rho
         motors=motors,
         dtheta_wearer=dth_w,
         dtheta=th - th0,
-        free=free,
         at_stop=at_stop,
         stop_torque_nm=np.where(at_stop, f, 0.0),
         centre_m=arm.centre,
@@ -435,8 +432,6 @@ def wearer_moments(design: Design, arm: WearerArm, f_arm: np.ndarray | None):
 
 def unassisted(design: Design, dtheta_rad, fitted: str = "initial"):
     """(shoulder (N, 3), elbow (N,)) N*m the muscles supply with no device, about G."""
-    from app.model.evaluate import within_limits
-
     th = theta_rad(design, within_limits(design, as_batch(dtheta_rad)))
     k, rho = cuff_springs(Cuffs(), TORSION_NM_PER_DEG)
     return wearer_moments(design, wearer_arm(design, th, Cuffs(), rho, fitted), None)
