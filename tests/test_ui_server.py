@@ -550,6 +550,7 @@ def test_a_page_whose_view_starts_after_the_demo_moved_the_camera_is_moved_then(
     class Camera:
         def __init__(self, look_at):
             self.look_at, self.position = np.asarray(look_at, float), np.zeros(3)
+            self.aspect = 16 / 9  # a landscape page (each page's camera is framed for it)
             self.callbacks = []
 
         def on_update(self, cb):

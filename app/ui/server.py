@@ -339,12 +339,17 @@ class PrototypeApp:
         ticked by ``?demo=1`` before its view started gets the demo's camera)."""
         view = self.open_page(client.gui, client.scene, client.camera, key=client.client_id)
 
+        first = [True]  # the first report: the 3D view has just started
+
         def reported(camera: viser.CameraHandle) -> None:
             seen = view.framed_aspect
             aspect = float(camera.aspect)
-            if seen is not None and (seen < 1.0) == (aspect < 1.0):
+            started, first[0] = first[0], False
+            if not started and seen is not None and (seen < 1.0) == (aspect < 1.0):
                 view.framed_aspect = aspect  # the same shape: the user's camera stays
                 return
+            # a first report, or a new shape: frame it (a view that started after ?demo=1
+            # moved the camera missed that move; its first report still shows the old view)
             with self.lock:
                 demo = bool(view.parts) and view.part(DemoView).on
                 self._frame(view, camera, demo)
