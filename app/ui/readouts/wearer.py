@@ -117,8 +117,10 @@ def wearer_html(doc: dict, elevation_limit_deg: float, row: int = 0) -> str:
         )
     out.append(
         '<p class="exo-note">Alone: without the device. Springs only: the device worn with its '
-        "motors off. Motors on: the motors hold what the springs leave. The effort is the "
-        "moment about the shoulder's centre and the elbow's bending moment.</p>"
+        "motors off. Motors on: each motor gives the torque the model computes to hold the "
+        "arm. The device rests where the cuffs balance it, so part of that help does not "
+        "reach the arm. The effort is the moment about the shoulder's centre and the elbow's "
+        "bending moment.</p>"
     )
 
     # the shoulder misalignment
@@ -174,8 +176,9 @@ def follow_html(on: bool, ran_out: list[str], misalignment_mm: float | None) -> 
     """The note under the "follow the shoulder" box: what it did and where R0/R1 ran out."""
     if not on:
         body = (
-            "Off: R0 and R1 stay where the sliders put them. Tick to move them with the "
-            "wearer's shoulder (the arm keeps its direction)."
+            "Off: the device settles on the arm, R0 and R1 included (no motor). Tick to set "
+            "R0 and R1 from the wearer's shoulder instead and read the device and arm as one "
+            "rigid body (the arm keeps its direction)."
         )
     elif not ran_out:
         body = (
