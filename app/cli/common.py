@@ -133,17 +133,20 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
 
-def add_dtheta(parser) -> None:
-    """``--dtheta D0 .. D5``, degrees (``parser``: a subparser or a mutually exclusive group)."""
+def add_dtheta(
+    parser, flag: str = "--dtheta", help: str = "joint increments in degrees from the initial pose"
+) -> None:
+    """``--dtheta D0 .. D5`` (or ``flag``), degrees (``parser``: a subparser or a mutually
+    exclusive group)."""
     parser.add_argument(
-        "--dtheta",
+        flag,
         action=CountedValues,
         count=6,
         what="dtheta0..dtheta5, deg",
         noun="number",
         convert=float,
         shown="D0 D1 D2 D3 D4 D5",
-        help="joint increments in degrees from the initial pose",
+        help=help,
     )
 
 

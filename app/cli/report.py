@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.cli.common import CliError, CountedValues, add_design, check_dtheta, design_from_args
+from app.cli.common import CliError, add_design, add_dtheta, check_dtheta, design_from_args
 from app.design.design import Design
 from app.studies.movements import PROFILES
 
@@ -28,15 +28,10 @@ def register(sub) -> argparse.ArgumentParser:
         help="write the one-page report (HTML that prints to PDF: the pose, torques, springs, "
         "motors, the wearer, the design) to F",
     )
-    sp.add_argument(
+    add_dtheta(
+        sp,
         "--pose",
-        action=CountedValues,
-        count=6,
-        what="dtheta0..dtheta5, deg",
-        noun="number",
-        convert=float,
-        shown="D0 D1 D2 D3 D4 D5",
-        help="the pose of the --html report: joint increments in degrees from the initial pose "
+        "the pose of the --html report: joint increments in degrees from the initial pose "
         "(default: the initial pose)",
     )
     sp.add_argument(

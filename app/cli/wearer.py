@@ -125,13 +125,12 @@ def _run_task(args: argparse.Namespace, design, rom) -> None:
         ],  # fmt: skip
         "summary": task_summary(doc, shares),
     }
-    if getattr(args, "out", None):
-        _write_csv(Path(args.out), dtheta, doc)
-        print(f"wrote {len(dtheta)} poses to {args.out}")
-    elif getattr(args, "json", False):
-        print(json.dumps(doc, indent=2))
-    else:
-        print(_task_text(doc["task"]) + "\n" + _text(doc, [(task.name, dtheta)]))
+    _emit(
+        args,
+        dtheta,
+        doc,
+        lambda: _task_text(doc["task"]) + "\n" + _text(doc, [(task.name, dtheta)]),
+    )
 
 
 def _task_text(task: dict) -> str:
@@ -211,13 +210,18 @@ def run(args: argparse.Namespace) -> None:
             name: task_relief_of(doc, slice(int(a), int(b)))
             for (name, _), a, b in zip(segments, bounds[:-1], bounds[1:], strict=True)
         }
+    _emit(args, dtheta, doc, lambda: _text(doc, segments))
+
+
+def _emit(args: argparse.Namespace, dtheta: np.ndarray, doc: dict, text) -> None:
+    """The document as --out's CSV (saying what it wrote), --json, or ``text()``."""
     if getattr(args, "out", None):
         _write_csv(Path(args.out), dtheta, doc)
         print(f"wrote {len(dtheta)} poses to {args.out}")
     elif getattr(args, "json", False):
         print(json.dumps(doc, indent=2))
     else:
-        print(_text(doc, segments))
+        print(text())
 
 
 def _write_csv(path: Path, dtheta: np.ndarray, doc: dict) -> None:
