@@ -12,6 +12,11 @@ the number is applied, or the text refused with a note, and the box shows the va
 A slider applies its value at once (a drag is live); a value the model refused leaves the
 thumb where the user has it until the same pause, then it goes back. The other control of
 the pair shows the value in use at once.
+
+A ``live`` box (the Pose tab's joints, where a value is cheap to apply and the model clamps
+rather than refuses) also applies each complete number within ``valid`` as it is typed, as a
+drag does, so the readouts follow the keys; the pause still reads the text, and a text then
+refused puts back the value in use before the edit began.
 """
 
 from __future__ import annotations
@@ -58,7 +63,8 @@ class NumberField:
     it; the model may refuse it). refuse(note): the panel shows a note (a text that is not a
     number). current(): the value in use, read under ``lock``. ``name`` (e.g. "b4"), ``unit``
     and ``valid`` (lo, hi) name the field and its range in the notes. With
-    ``own_slider=True`` the panel keeps the slider in step itself (the Pose tab's joints)."""
+    ``own_slider=True`` the panel keeps the slider in step itself (the Pose tab's joints);
+    with ``live=True`` a typed number is applied at each key (see the module's docstring)."""
 
     def __init__(
         self,
@@ -76,6 +82,7 @@ class NumberField:
         slider: tuple[float, float, float] | None = None,
         hint: str | None = None,
         own_slider: bool = False,
+        live: bool = False,
     ):
         self.name, self.unit, self.valid = name, unit, valid
         self._submit, self._refuse, self._current, self._lock = submit, refuse, current, lock
@@ -84,6 +91,9 @@ class NumberField:
         self._timer: threading.Timer | None = None
         self._closed = False
         self._own_slider = own_slider
+        self._live = live
+        self._before: float | None = None  # a live edit: the value in use when it began
+        self._live_value: float | None = None  # ... and the number it applied last
         self.h_box = gui.add_text(
             "" if slider is not None else label, initial_value=format_number(initial), hint=hint
         )
@@ -99,8 +109,23 @@ class NumberField:
 
     # ---- the user's edits -------------------------------------------------------------------
     def _box_cb(self, _event: viser.GuiEvent) -> None:
-        if not self._guard:
-            self._restore_later("box")  # read at the pause (see the module's docstring)
+        if self._guard:
+            return
+        self._restore_later("box")  # read at the pause (see the module's docstring)
+        if self._live:
+            self._apply_live()
+
+    def _apply_live(self) -> None:
+        """A live box: apply the number its text says now, if complete and within range."""
+        with self._lock:  # keystrokes' callbacks may run at once: the newest text wins
+            x = read_number(self.h_box.value).value
+            lo, hi = self.valid
+            if x is None or not lo <= x <= hi or x == self._live_value or self._closed:
+                return
+            if self._before is None:
+                self._before = self._current()
+            self._live_value = x
+            self._submit(x)
 
     def _slider_cb(self, _event: viser.GuiEvent) -> None:
         if self._guard:
@@ -115,6 +140,7 @@ class NumberField:
             if self._editing == "box":
                 self._cancel()
                 self._editing = None
+                self._before = self._live_value = None
 
     def note(self, why: str) -> str:
         lo, hi = self.valid
@@ -148,14 +174,19 @@ class NumberField:
             was, self._editing = self._editing, None
             if was == "box":
                 self._read_box()
+            self._before = self._live_value = None
             self.show(self._current())
 
     def _read_box(self) -> None:
         text = self.h_box.value
         typed = read_number(text)
         if typed.value is not None:
-            self._submit(typed.value)
-        elif typed.error is not None:
+            if typed.value != self._live_value:  # a live box applied it already
+                self._submit(typed.value)
+            return
+        if self._before is not None and self._current() != self._before:
+            self._submit(self._before)  # a live edit refused in the end: nothing changes
+        if typed.error is not None:
             self._refuse(self.note(typed.error))
         elif text.strip():  # the start of a number, left unfinished
             self._refuse(self.note(f"{text.strip()!r} is not a number"))

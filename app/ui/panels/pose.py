@@ -50,7 +50,7 @@ class PosePanel:
                 submit=self._typed(i), refuse=self._refuse, current=self._in_use(i),
                 lock=ctx.lock, slider=(d.dtheta_min_deg[i], d.dtheta_max_deg[i], 0.5),
                 hint=f"Increment from the initial {d.theta0_deg[i]:g}° (Table 2), degrees",
-                own_slider=True,
+                own_slider=True, live=True,
             )  # fmt: skip
             assert f.h_slider is not None
             f.h_slider.on_update(self._joint_cb(i))
