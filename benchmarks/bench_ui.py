@@ -55,13 +55,16 @@ from app.ui.server import PrototypeApp, serve  # noqa: E402
 
 JOINT_LABEL_R4 = "Δθ4 R4 · shoulder, flexion, °"
 
-# Sets a number box the way typing does (React reads the native value on 'input'), then
+# Sets a joint's typed box the way typing does (React reads the native value on 'input'), then
 # resolves with [ms until the cell shows `expected` and the revision moved, ms until the next
 # animation frame after that], both timed in the page.
 CHANGE_AND_WAIT_JS = """
 async ([label, value, r0, cellId, expected, timeoutMs]) => {
   const lab = [...document.querySelectorAll('label')].find(l => l.textContent.trim() === label);
-  const input = lab.closest('.mantine-Flex-root').querySelector('input.mantine-NumberInput-input');
+  // the typed box laid over the slider (the row before the slider's: app/ui/number_field.py);
+  // the slider's own number box is hidden
+  const row = lab.closest('.mantine-Flex-root').parentElement;
+  const input = row.previousElementSibling.querySelector('input.mantine-TextInput-input');
   const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
   const done = () => {
     const st = document.querySelector('[data-testid="status"]');
@@ -173,7 +176,9 @@ def bench_gizmo(app: PrototypeApp, events: int) -> tuple[list[float], list[float
 def bench_end_to_end(page, changes: int) -> tuple[list[float], list[float]]:
     design = Design.paper()
     dom, painted = [], []
-    values = [-60.0 + 2.5 * k for k in range(changes)]  # R4, distinct, within [-75, 75]
+    # R4, distinct, within [-75, 75] and wearable with R5 at 0 (below about -16 deg the elbow
+    # would straighten past straight: the joint stops there)
+    values = [-10.0 + 1.5 * (k % 56) for k in range(changes)]
     for v in values:
         dtheta = np.radians([0, 0, 0, 0, v, 0])
         expected = num(float(evaluate(design, dtheta).holding[0, 4] * 1e3))
