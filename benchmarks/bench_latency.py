@@ -7,9 +7,10 @@ WebGL, the 3D view at full size) opens each in turn. Timed in the page's own clo
 - typed: ``performance.now()`` when R4's box is filled (ExoProto: the typed box laid over the
   slider, app/ui/number_field.py; the bare app: its slider's number box), until a
   MutationObserver sees the torque readout (``holding-R4``) show the model's number for it;
-- drag: the mouse presses R4's slider thumb and makes ``--moves`` moves of a few pixels,
-  ~60 per second; every readout change is time-stamped, and the figure is the time from the
-  last move (its ``pointermove`` in the page) to the last change of the readout.
+- drag: the mouse presses R4's slider thumb and makes ``--moves`` moves of 1.5 deg each
+  (so that each move is a new value on either app's slider), ~60 per second at most; every
+  readout change is time-stamped, and the figure is the time from the last move (its
+  ``pointermove`` in the page) to the last change of the readout.
 
 Each row also shows what the page received per typed change, read from the websocket frames
 (viser's wire format: zstd-compressed msgpack): frames, bytes, GUI update messages, and of
@@ -51,6 +52,8 @@ from app.ui.screenshot import (  # noqa: E402
 
 R4_LABEL = "Δθ4 R4 · shoulder, flexion, °"
 READOUT = "holding-R4"
+R4_SPAN_DEG = 150.0  # Table 2: R4 from -75 to 75 deg
+DRAG_STEP_DEG = 1.5  # per drag move: three of the slider's 0.5 deg steps
 
 # Element: the box to fill. Fills it the way typing does (React reads the native value on
 # 'input'); resolves with the ms (page clock) until the readout shows `expected`.
@@ -244,15 +247,18 @@ def measure_typed(page, exo: bool, wire: Wire, values: list[float], out: Figures
 
 def measure_drag(page, moves: int, out: Figures) -> None:
     thumb = page.locator(f"xpath={_row(R4_LABEL)}//div[contains(@class,'mantine-Slider-thumb')]")
-    box = thumb.bounding_box()
-    assert box is not None
+    track = page.locator(f"xpath={_row(R4_LABEL)}//div[contains(@class,'mantine-Slider-root')]")
+    box, track_box = thumb.bounding_box(), track.bounding_box()
+    assert box is not None and track_box is not None
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    # DRAG_STEP_DEG per move on either slider (their widths differ): each move a new value
+    dx = track_box["width"] * DRAG_STEP_DEG / R4_SPAN_DEG
     page.mouse.move(x, y)
     page.mouse.down()
     page.wait_for_timeout(300)  # the press's own change, before the record starts
     page.evaluate(RECORD_JS, READOUT)
     for k in range(1, moves + 1):
-        page.mouse.move(x + 2.0 * k, y)
+        page.mouse.move(x + dx * k, y)
         page.wait_for_timeout(16)
     page.mouse.up()
     page.wait_for_timeout(2000)  # every change the drag will give
