@@ -79,6 +79,7 @@ def test_a_design_box_is_not_live():
     with running_app(PAPER) as proto:
         field = proto.springs.fields["d04"]
         before = proto.state.design.d04
+        assert before is not None  # the paper's design has a spring at R4
         set_value(field.h_box, format(before + 10.0, "g"))
         assert proto.state.design.d04 == before  # read at the pause only
         _until(lambda: proto.state.design.d04 == before + 10.0)
