@@ -283,6 +283,19 @@ def test_population_wearer_cli(capsys, tmp_path):
     text = capsys.readouterr().out
     assert "share of the shoulder moment the springs take off the wearer" in text
     assert "overall" in text
+    assert js["coupling"] == "rigid" and "rigid reading" in " ".join(text.split())
+
+
+def test_population_says_its_rigid_reading_is_the_upper_one():
+    """The population's note: the rigid reading it uses gives more relief than one person's
+    elastic equilibrium (the paper's design, Mov 1-3 coarsely sampled)."""
+    x = np.vstack([m.dtheta_rad for m in paper_movements(11).values()])
+    relief = {
+        c: wearer_report(PAPER, x, coupling=c)["relief"]["shoulder_springs_only"]["mean_pct"]
+        for c in ("rigid", "elastic")
+    }
+    assert relief["rigid"] > relief["elastic"] + 10.0, relief
+    assert "upper bound" in population.RIGID_NOTE
 
 
 @pytest.mark.parametrize(

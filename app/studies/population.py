@@ -297,6 +297,8 @@ class WearerRelief:
             "(masses with body mass, links and spring anchors with stature)",
             "springs": WEARER_SPRINGS[self.springs],
             "support": "springs only (the motors off)",
+            "coupling": "rigid",
+            "coupling_note": RIGID_NOTE,
             "tasks": list(col),
             "shoulder_relief_springs_only_pct": {
                 c: distribution(self.shoulder_mean_pct[:, k]) for k, c in enumerate(col)
@@ -339,6 +341,15 @@ class WearerRelief:
             rows.append(row)
         return header, rows
 
+
+# The population's relief is the rigid reading (app.wearer.moments): the device and the arm
+# moved as one body. The elastic equilibrium (app.wearer.coupled, 50-150 ms a pose) is what
+# `wearer` reports for one person; over 1000 people x 303 poses it would take hours.
+RIGID_NOTE = (
+    "rigid reading: the device and the arm moved as one body (an upper bound on the relief); "
+    "`wearer` gives one person's relief at the elastic equilibrium (the cuffs as springs, "
+    "every joint free), which is lower"
+)
 
 WEARER_SPRINGS = {
     "refitted": "refitted with the body (app.design.body: the stiffness re-synthesised for each "
@@ -396,7 +407,7 @@ def format_wearer_summary(rel: WearerRelief) -> str:
     head = (
         f"The wearer's relief over {js['people']} people ({rel.female_share:.0%} women; "
         f"{js['source']}; stature-mass correlation {rel.rho:g}); each wears the design refitted "
-        f"to their body, motors off (springs only); springs {js['springs']}"
+        f"to their body, motors off (springs only); springs {js['springs']}; {RIGID_NOTE}"
     )
     lines = [
         *textwrap.wrap(head, 100, subsequent_indent="  "),
