@@ -28,6 +28,23 @@ def register(sub) -> argparse.ArgumentParser:
         default="max",
         help="minimise the worst-case (max) or RMS motor torque",
     )
+    sp.add_argument(
+        "--for",
+        dest="for_",
+        choices=("device", "wearer"),
+        default="device",
+        help="device (the default): least motor torque over --tasks; wearer: the wearer's "
+        "shoulder relief at the worn device's equilibrium over --task (app.studies.wearer_design)",
+    )
+    sp.add_argument(
+        "--task",
+        metavar="NAME|F.csv",
+        help="with --for wearer: a library task (python -m app wearer --list-tasks), a task "
+        "CSV of postures, or workspace (a sample of wearable poses, --poses of them)",
+    )
+    sp.add_argument(
+        "--poses", type=int, default=200, help="with --task workspace: how many poses (200)"
+    )
     sp.add_argument("--out", required=True, metavar="OPTIMISED.json", help="full design file")
     sp.add_argument("--json", action="store_true", help="machine-readable output")
     sp.add_argument(
@@ -70,6 +87,13 @@ def run(args: argparse.Namespace) -> None:
     out = Path(args.out)
     if out.suffix.lower() != ".json":
         raise CliError(f"--out {out} is invalid: expected a .json design file")
+    if args.for_ == "wearer":
+        from app.cli.optimize_wearer import run_wearer
+
+        run_wearer(args, design, out)
+        return
+    if args.task is not None:
+        raise CliError(f"--task {args.task} is invalid: expected it with --for wearer")
     tasks = task_poses(design, args.tasks)
     if args.ideal and (
         args.max_force is not None or args.max_length is not None or args.robust or args.nominal

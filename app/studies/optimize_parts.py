@@ -370,14 +370,17 @@ def optimise_spring_parts(
     grid: int = 12,
     robust: bool = False,
     mode: str | None = None,
+    targets_nm: dict[str, np.ndarray] | None = None,
 ) -> PartsResult:
     """Choose part, cable (the adjuster's setting), b and c of the three springs of ``design``
     for the task poses ``dtheta_rad`` (T, 6), rad, within the design's installation rules.
     ``mode`` (MODES): "tuned" (the default) ranks by the worst objective over the stock
     tolerance corners after the adjuster is re-set at fitting; "untuned" (``robust=True``, the
     former choice) by the worst corner at the design's setting; "nominal" by the listed part.
-    The robust modes keep the strongest corner under the load cap. Raises InputError when no
-    part fits a spring."""
+    The robust modes keep the strongest corner under the load cap. ``targets_nm``: per spring
+    joint ("R4"), the torque (N*m, (T,)) its spring should deliver at the task poses in place
+    of the holding torque (app.studies.wearer_design); the starting design's cap is then not
+    applied to it. Raises InputError when no part fits a spring."""
     from app.core.errors import InputError, choice_error
 
     mode = ("untuned" if robust else "tuned") if mode is None else mode
@@ -405,10 +408,16 @@ def optimise_spring_parts(
     for n, joint in enumerate(reversed(SPRING_JOINTS)):
         so_far = design.replace(**changes).replace(**{"part" + joint[1]: None})
         hold = holding_torques(so_far, theta)
+        col = JOINT_COLUMN[joint]
+        target = (targets_nm or {}).get(joint)
+        if target is not None:
+            hold = hold.copy()
+            hold[:, col] = np.asarray(target, dtype=float)
         j = _Joint(design, joint, hold, s, c, bounds, parts, mode)
         j.mass_shape(design, s, c)
-        col = JOINT_COLUMN[joint]
         j.nominal_cap = objective_value(before_ev.balanced[:, col], objective) * NMM_PER_NM
+        if target is not None:
+            j.nominal_cap = np.inf
         box = bounds.geometry.box(design, joint)
         seeds = _seeds(j, box, objective, rows, grid)
         if not seeds:
