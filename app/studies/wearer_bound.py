@@ -126,3 +126,48 @@ def ideal_r4_torque_nm(design: Design, dtheta_rad) -> np.ndarray:
     dth = as_batch(dtheta_rad)
     ev = evaluate(design, dth)
     return ev.spring[:, 1] + ev.spring[:, 2] + shoulder_bound(design, dth, "R4").torque_nm[:, 4]
+
+
+def law_bound(design: Design, dtheta_rad, rows=None, bins: int = 24) -> float:
+    """The relief (%) of the best torque law about R4 in th4 alone, in this reading, over the
+    poses ``rows`` (default all): th4's range over the poses cut into ``bins`` equal bins, one
+    total torque (R4 + R5) per bin, the one that makes the bin's sum of |M| least (convex in
+    it: golden section). What a spring at R4 (its torque a function of th4) can at best do
+    where th5 is held; below the per-pose bound by what the other joints change."""
+    dth = as_batch(dtheta_rad)
+    if rows is not None:
+        dth = dth[rows]
+    theta = theta_rad(design, dth)
+    axes = moments.shoulder_axes(design, theta)
+    b = np.linalg.inv(np.swapaxes(axes, 1, 2))
+    ev = evaluate(design, dth)
+    tau = ev.balanced
+    g = np.stack([tau[:, 2], tau[:, 3], tau[:, 4] + tau[:, 5]], axis=-1)
+    m0, col = np.einsum("nij,nj->ni", b, g), b[:, :, 2]
+    s = ev.spring[:, 1] + ev.spring[:, 2]  # M(T) = m0 - (T - s) col, T the total torque
+
+    def total(t):  # (n,) |M| at total torques t (n,)
+        return np.linalg.norm(m0 - (t - s)[:, None] * col, axis=1)
+
+    edges = np.linspace(theta[:, 4].min(), theta[:, 4].max() + 1e-12, bins + 1)
+    which = np.clip(np.searchsorted(edges, theta[:, 4], side="right") - 1, 0, bins - 1)
+    ideal = s + np.einsum("ni,ni->n", m0, col) / np.einsum("ni,ni->n", col, col)
+    best = np.empty(len(dth))
+    for k in range(bins):
+        idx = np.flatnonzero(which == k)
+        if not len(idx):
+            continue
+        lo, hi = float(ideal[idx].min()), float(ideal[idx].max())
+        for _ in range(60):  # golden section: the bracket shrinks by 0.618 each step
+            a, c = hi - 0.618034 * (hi - lo), lo + 0.618034 * (hi - lo)
+            fa = total_at(total, idx, a, len(dth))
+            fc = total_at(total, idx, c, len(dth))
+            lo, hi = (lo, c) if fa < fc else (a, hi)
+        best[idx] = total(np.full(len(dth), 0.5 * (lo + hi)))[idx]
+    alone = moments.unassisted(design, dth).shoulder_magnitude_nmm
+    return relief_of_means(alone, best * 1e3)
+
+
+def total_at(total, idx: np.ndarray, t: float, n: int) -> float:
+    """Sum over the poses ``idx`` of |M| at one total torque ``t``."""
+    return float(total(np.full(n, t))[idx].sum())

@@ -13,7 +13,8 @@ ranked at the full equilibrium:
    alpha of ALPHAS; R5 and R1 keep the device's targets (R5 balances the elbow).
 2. Rank: each candidate's objectives at equilibrium (app.studies.wearer_objectives); those that
    keep at most MAX_SHARE_WORSE of the time worse than no device and at least MIN_BELOW of it
-   below the discomfort pressure come first, then the mean relief.
+   below the discomfort pressure come first, then the mean relief; reliefs within TIE_PCT are
+   a tie, decided by the relief in the bound's reading.
 3. The cuffs of the best: each placement of CUFF_PLACES (fractions of l4 from S and of l5 from
    the elbow), ranked the same way. Cuff placement moves where the cuffs press, not the moment's
    total in the rigid reading; at equilibrium it changes how the device settles.
@@ -46,6 +47,7 @@ ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
 CUFF_PLACES = ((0.5, 0.6), (0.35, 0.6), (0.65, 0.6), (0.5, 0.4), (0.5, 0.8), (0.35, 0.4))
 MAX_SHARE_WORSE = 0.15
 MIN_BELOW = 0.95
+TIE_PCT = 1.0  # mean reliefs at equilibrium this close are a tie: the bound's reading decides
 
 Progress = Callable[[str, float], None]
 
@@ -62,10 +64,9 @@ class Candidate:
     objectives: WearerObjectives
     rigid_relief_pct: float
 
-    def key(self) -> tuple:
+    def feasible(self) -> bool:
         o = self.objectives
-        ok = o.share_worse <= MAX_SHARE_WORSE and o.share_below_discomfort >= MIN_BELOW
-        return (not ok, -o.mean_relief_pct)
+        return o.share_worse <= MAX_SHARE_WORSE and o.share_below_discomfort >= MIN_BELOW
 
     def to_dict(self) -> dict:
         return {
@@ -130,6 +131,16 @@ def _candidate(label, alpha, design, cuff_set, dth, w, rows) -> Candidate:
     return Candidate(label, alpha, design, cuff_set, obj, _rigid_relief(design, dth, w, rows))
 
 
+def ranked_best(candidates) -> Candidate:
+    """The best candidate: the feasible ones (Candidate.feasible) if any; among them those
+    within TIE_PCT of the best mean relief at equilibrium; of those the best relief in the
+    bound's reading."""
+    pool = [c for c in candidates if c.feasible()] or list(candidates)
+    top = max(c.objectives.mean_relief_pct for c in pool)
+    near = [c for c in pool if c.objectives.mean_relief_pct >= top - TIE_PCT]
+    return max(near, key=lambda c: c.rigid_relief_pct)
+
+
 def pareto_front(candidates) -> tuple[Candidate, ...]:
     """The candidates no other is at least as good as on both motor peak (less) and mean
     relief (more) and better on one; by motor peak."""
@@ -187,7 +198,7 @@ def optimise_for_wearer(
             target = (1.0 - alpha) * hold4 + alpha * ideal
             d = optimise_spring_parts(design, dth, objective, targets_nm={"R4": target}).design
         cands.append(_candidate(f"alpha {alpha:g}", alpha, d, cuff_set, dth, w, rows))
-    best = min(cands, key=Candidate.key)
+    best = ranked_best(cands)
     placed = [best]
     if place_cuffs:
         say("cuff placement", 0.85)
@@ -197,7 +208,7 @@ def optimise_for_wearer(
                 continue
             label = f"{best.label}, cuffs {c.upper_arm_mm:g}/{c.forearm_mm:g} mm"
             placed.append(_candidate(label, best.alpha, best.design, c, dth, w, rows))
-    chosen = min(placed, key=Candidate.key)
+    chosen = ranked_best(placed)
     bounds = task_bounds(chosen.design, dth, w)[0]  # its own masses: the bound it is held to
     say("done", 1.0)
     return WearerDesign(chosen, tuple(cands + placed[1:]), pareto_front(cands), bounds,
