@@ -58,6 +58,12 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f} (shared machine)"
 
 
+def _cuffs(c: Cuffs) -> str:
+    if c.upper_arm_mm is None and c.forearm_mm is None:
+        return "at their default places (0.5 l4, 0.6 l5)"
+    return f"upper arm {c.upper_arm_mm} mm from S, forearm {c.forearm_mm} mm from the elbow"
+
+
 def _row(design: Design, cuffs: Cuffs, dth, shares) -> dict:
     b = wearer_bound.shoulder_bound(design, dth, "R4")
     rows = b.trusted if b.trusted.any() else np.ones(len(dth), bool)
@@ -83,8 +89,8 @@ def main() -> None:
     mix_w = np.concatenate([w / len(tasks) for _, w in tasks.values()])
     lib = optimise_for_wearer(paper, mix, mix_w)
     print(
-        f"library design: {lib.chosen.label}, cuffs {lib.chosen.cuffs.upper_arm_mm} / "
-        f"{lib.chosen.cuffs.forearm_mm} mm"
+        f"library design (every task 1/9 of the time): {lib.chosen.label}, cuffs "
+        f"{_cuffs(lib.chosen.cuffs)}"
     )
     out: dict = {"machine": machine(), "tasks": {}, "workspace": {}}
 
@@ -92,6 +98,8 @@ def main() -> None:
         "\n1. Per task, springs only: bound (%) and relief in its reading (% of the bound), "
         "relief at equilibrium (%)"
     )
+    print("(bound, +R2, +R3: the task design's; each design's share is of its own bound, which")
+    print(" moves with the device's masses: the parts' own weight is in the torques)")
     print(
         f"{'task':<14}{'bound':>7}{'+R2':>7}{'+R3':>7} | {'paper':>16} | {'library design':>16}"
         f" | {'task design':>16} | target >= 80% of the bound"
@@ -153,7 +161,10 @@ def main() -> None:
         )
         out["workspace"][label] = {**o.to_dict(), "rigid_relief_good_pct": rigid}
     o = wsd.chosen.objectives
-    print(f"  (workspace design: {wsd.chosen.label}; optimised in {t_ws:.0f} s)")
+    print(
+        f"  (workspace design: {wsd.chosen.label}, cuffs {_cuffs(wsd.chosen.cuffs)}; "
+        f"optimised in {t_ws:.0f} s)"
+    )
     for what, ok, target in (
         ("mean relief", o.mean_relief_pct >= MEAN_RELIEF, ">= 20%"),
         ("worse than no device", o.share_worse <= MAX_WORSE, "<= 15% of poses"),
@@ -163,6 +174,15 @@ def main() -> None:
     law = wearer_bound.law_bound(wsd.design, ws, good)
     print(f"  the best torque law in th4 alone (rigid reading, well-conditioned poses): {law:.1f}%")
     out["workspace"]["bounds_good_pct"] = {"per_pose": b.relief_pct(rows=good), "law_th4": law}
+    rates = evaluate(paper, np.zeros((1, 6))).stiffness / 1e3  # N/mm
+    weak = paper.replace(k1=rates[0] * 0.01, k4=rates[1] * 0.01, k5=rates[2] * 0.01)
+    ow = wearer_objectives(weak, ws, ws_w)
+    print(
+        f"  the paper's device with its springs at 1% of their rates: mean relief "
+        f"{ow.mean_relief_pct:.1f}%, worse in {ow.share_worse:.0%} of poses (the passive "
+        "device's own weight)"
+    )
+    out["workspace"]["springs_at_1pct"] = ow.to_dict()
     if o.mean_relief_pct < MEAN_RELIEF or o.share_worse > MAX_WORSE:
         print(
             "  why not: the bound does not forbid it (the rigid reading's per-pose ideal "
