@@ -159,3 +159,32 @@ def test_cli_refuses(tmp_path, capsys, extra, message):
     assert main(["optimize-springs", *extra, "--out", str(out)]) == 2
     assert message in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_design_tools_for_the_wearer_return_what_the_cli_writes(tmp_path, capsys):
+    from helpers_ui import running_app
+
+    from app.ui.panels.tools import FOR, OBJECTIVES
+
+    out = tmp_path / "w.json"
+    args = ["optimize-springs", "--for", "wearer", "--task", "overhead_90", "--out", str(out)]
+    assert main([*args, "--json", "--objective", "rms"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    written = Design.load(out, DESIGN.catalogue)
+    with running_app() as app:
+        tools = app.tools
+        assert FOR[tools.h_for.value] == "device"  # the default stays
+        assert not tools.h_wearer_task.visible
+        tools.h_for.value = next(k for k, v in FOR.items() if v == "wearer")
+        tools.h_obj.value = next(k for k, v in OBJECTIVES.items() if v == "rms")
+        tools.h_wearer_task.value = "overhead_90"
+        assert tools.h_wearer_task.visible
+        tools.start()
+        tools.wait(300)
+        html = tools.h_result.content
+        assert "optimiser-wearer-result" in html, html
+        assert tools.result.design.to_dict() == written.to_dict()
+        assert f"{doc['bounds_pct']['R4']:.1f}%" in html
+        assert f"{100 * doc['share_of_bound']:.0f}% of the bound" in html
+        tools.apply()
+        assert app.state.design == written

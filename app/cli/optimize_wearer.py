@@ -10,35 +10,12 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from app.cli.common import CliError
 from app.design.design import Design
 
-WORKSPACE = "workspace"
-
-
-def wearer_task(design: Design, spec: str, poses: int = 200) -> tuple[str, np.ndarray, np.ndarray]:
-    """(name, increments (N, 6) rad, shares (N,)) of a library task, a task CSV, or
-    ``workspace`` (``poses`` wearable poses, equal shares); refusals name the field."""
-    from app.core.errors import InputError
-
-    if spec == WORKSPACE:
-        from app.studies.workspace import sample_wearable_increments
-
-        if not 1 <= poses <= 20_000:
-            raise InputError("poses", poses, "1 <= value <= 20000 poses")
-        dth = sample_wearable_increments(design, poses, seed=0)
-        return WORKSPACE, dth, np.full(poses, 1.0 / poses)
-    from app.io.tasks import load_task
-    from app.wearer.tasks import posture_increments
-
-    task = load_task(design, spec)  # an unknown name or a bad file: refused here
-    dth = posture_increments(design, task.postures, None, task.labels)  # shares checked here
-    return task.name, dth, np.array([q.share for q in task.postures])
-
 
 def run_wearer(args: argparse.Namespace, design: Design, out: Path) -> None:
+    from app.io.tasks import wearer_task
     from app.studies.wearer_design import optimise_for_wearer
 
     if args.task is None:
@@ -48,7 +25,7 @@ def run_wearer(args: argparse.Namespace, design: Design, out: Path) -> None:
             "--ideal/--max-force/--max-length with --for wearer is invalid: expected the "
             "wearer's design on catalogue parts within the design's installation rules"
         )
-    name, dth, shares = wearer_task(design, args.task, args.poses)
+    name, dth, shares = wearer_task(design, args.task, args.poses)  # refused here if bad
 
     def progress(what: str, fraction: float) -> None:
         print(f"  {what} ... {fraction:.0%}", file=sys.stderr, flush=True)

@@ -118,3 +118,25 @@ def load_task(design: Design, spec: str) -> LoadedTask:
         raise InputError("task", spec, f"a readable file ({exc.strerror})") from None
     loaded = parse_task_csv(data, what=f"task {p}")
     return LoadedTask(p.stem, loaded.postures, loaded.source, loaded.labels)
+
+
+WORKSPACE = "workspace"  # the wearable workspace sample as a task (optimize-springs --for wearer)
+
+
+def wearer_task(design: Design, spec: str, poses: int = 200):
+    """(name, increments (N, 6) rad, shares (N,)) of a library task, a task CSV, or
+    ``workspace`` (``poses`` wearable poses, seed 0, equal shares); refusals name the field."""
+    import numpy as np
+
+    if spec == WORKSPACE:
+        from app.studies.workspace import sample_wearable_increments
+
+        if isinstance(poses, bool) or not isinstance(poses, int) or not 1 <= poses <= 20_000:
+            raise InputError("poses", poses, "1 <= value <= 20000 poses")
+        dth = sample_wearable_increments(design, poses, seed=0)
+        return WORKSPACE, dth, np.full(poses, 1.0 / poses)
+    from app.wearer.tasks import posture_increments
+
+    task = load_task(design, spec)  # an unknown name or a bad file: refused here
+    dth = posture_increments(design, task.postures, None, task.labels)  # the shares too
+    return task.name, dth, np.array([q.share for q in task.postures])

@@ -26,6 +26,7 @@ from app.ui.readouts.tools import (
     optimiser_error_html,
     optimiser_result_html,
     sizing_html,
+    wearer_result_html,
 )
 from app.ui.state import AppContext, Update
 
@@ -38,6 +39,16 @@ KINDS = {
     "Catalogue parts (installation rules)": "parts",
     "Idealised springs (b, c, d0, k)": "ideal",
 }
+# what the springs are chosen for: the device's motors (the default) or the wearer's shoulder
+# (app.studies.wearer_design, the CLI's --for wearer --task; catalogue parts only)
+FOR = {"The device (motor torque)": "device", "The wearer (shoulder relief)": "wearer"}
+WEARER_WORKSPACE_POSES = 200  # the CLI's --poses default for --task workspace
+
+
+def _wearer_tasks() -> tuple[str, ...]:
+    from app.io.tasks import task_names
+
+    return (*task_names(), "workspace")
 
 
 class DesignTools:
@@ -47,6 +58,7 @@ class DesignTools:
         self.ctx = ctx
         gui = ctx.gui
         self.result: SpringOptimisation | None = None
+        self.wearer_result = None  # app.studies.wearer_design.WearerDesign of a wearer run
         self.before: Design | None = None  # the design "undo" returns to
         self.jobs = Jobs()
         with gui.add_folder("Spring optimiser"):
@@ -57,9 +69,20 @@ class DesignTools:
                 "case over the stock tolerances; idealised springs (b, c, d0, k, no part) only "
                 "when picked."
             )
+            self.h_for = gui.add_dropdown("Design for", tuple(FOR), initial_value=tuple(FOR)[0])
             self.h_kind = gui.add_dropdown(
                 "Spring type", tuple(KINDS), initial_value=tuple(KINDS)[0]
             )
+            self.h_wearer_task = gui.add_dropdown(
+                "Wearer task", _wearer_tasks(), initial_value=_wearer_tasks()[0], visible=False
+            )
+
+            @self.h_for.on_update
+            def _(_event) -> None:
+                wearer = FOR[self.h_for.value] == "wearer"
+                self.h_wearer_task.visible = wearer
+                self.h_tasks.visible = self.h_kind.visible = not wearer
+
             self.h_tasks = gui.add_dropdown("Task set", tuple(TASKS), initial_value=tuple(TASKS)[0])
             self.h_obj = gui.add_dropdown(
                 "Objective", tuple(OBJECTIVES), initial_value=tuple(OBJECTIVES)[0]
@@ -110,6 +133,8 @@ class DesignTools:
     def _run(self) -> tuple:
         with self.ctx.lock:
             design = self.ctx.state.design
+        if FOR[self.h_for.value] == "wearer":
+            return self._run_wearer(design)
         tasks = task_poses(design, TASKS[self.h_tasks.value])
         objective = OBJECTIVES[self.h_obj.value]
         result = optimise(
@@ -123,7 +148,30 @@ class DesignTools:
         summary = optimiser_summary(design, result.design, tasks, objective)
         return design, result, tasks, summary
 
+    def _run_wearer(self, design: Design) -> tuple:
+        from app.io.tasks import wearer_task
+        from app.studies.wearer_design import optimise_for_wearer
+
+        name, dth, shares = wearer_task(design, self.h_wearer_task.value, WEARER_WORKSPACE_POSES)
+        result = optimise_for_wearer(
+            design,
+            dth,
+            shares,
+            objective=OBJECTIVES[self.h_obj.value],
+            progress=lambda _what, fraction: self.job.progress(fraction),
+        )
+        return ("wearer", name, len(dth), result)
+
     def _done(self, out: tuple) -> None:
+        if out[0] == "wearer":
+            _, name, n, wd = out
+            self.wearer_result = wd
+            self.result = SpringOptimisation(wd.design, "wearer", "parts", None)  # type: ignore[arg-type]
+            self.h_result.content = wearer_result_html(wd, name, n)
+            self.h_apply.disabled = False
+            for h in self.h_plots:
+                h.visible = False
+            return
         design, result, tasks, summary = out
         self.result = result
         self.h_result.content = self._result_html(design, result, summary, len(tasks))

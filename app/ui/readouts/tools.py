@@ -108,3 +108,31 @@ def sizing_html(verdict, stand_in: bool) -> str:
         "at R2-R3, FLA-11A-50FB at R4-R5). The same motors as the report, the duty table and "
         "the exports.</p>"
     )
+
+
+def wearer_result_html(result, task: str, n_poses: int) -> str:
+    """A wearer run (app.studies.wearer_design.WearerDesign) on ``task``: the bounds, the
+    chosen design's share of the bound and its figures at equilibrium, the Pareto front."""
+    d = result.to_dict()
+    c, b = d["chosen"], d["bounds_pct"]
+    front = "".join(
+        f"<tr><td class='l'>{html.escape(x['label'])}</td><td>{x['motor_peak_nmm']:.0f}</td>"
+        f"<td>{x['mean_relief_pct']:.1f}</td></tr>"
+        for x in d["candidates"]
+        if x["label"] in d["pareto_front"]
+    )
+    return (
+        f"{STYLE}<div data-testid='optimiser-wearer-result'>"
+        f"<p><b>For the wearer: {html.escape(task)}</b> ({n_poses} poses, springs only)</p>"
+        f"<p data-testid='wearer-bound'>Bound (any torque at the sprung joints, rigid reading): "
+        f"{b['R4']:.1f}%; with a spring at R2 {b['R4+R2']:.1f}%, at R3 {b['R4+R3']:.1f}%</p>"
+        f"<p data-testid='wearer-share-of-bound'>Chosen ({html.escape(c['label'])}): "
+        f"{c['rigid_relief_pct']:.1f}% = {100 * d['share_of_bound']:.0f}% of the bound; at "
+        f"equilibrium {c['mean_relief_pct']:.1f}% mean relief, worse than no device "
+        f"{100 * c['share_worse']:.0f}% of the time, cuffs below 13.7 kPa "
+        f"{100 * c['share_below_discomfort']:.0f}% of the time</p>"
+        "<table><tr><th class='l'>Pareto front</th><th>motor peak, N·mm</th>"
+        f"<th>relief, %</th></tr>{front}</table>"
+        "<p>Apply sets the springs; the cuffs' places (JSON of optimize-springs --for wearer) "
+        "are not design keys.</p></div>"
+    )
