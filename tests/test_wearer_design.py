@@ -188,3 +188,21 @@ def test_design_tools_for_the_wearer_return_what_the_cli_writes(tmp_path, capsys
         assert f"{100 * doc['share_of_bound']:.0f}% of the bound" in html
         tools.apply()
         assert app.state.design == written
+
+
+def test_part_optimiser_fits_a_spring_to_a_given_target():
+    from app.studies.optimize_parts import optimise_spring_parts
+
+    mv = paper_movements(21)["mov3"].dtheta_rad
+    hold = evaluate(DESIGN, mv).holding[:, 4]
+    target = 0.6 * hold  # a spring that takes 60% of the holding torque at R4
+
+    def misfit(d: Design) -> float:  # RMS of R4's spring torque against the target, N*m
+        return float(np.sqrt(np.mean((evaluate(d, mv).spring[:, 1] - target) ** 2)))
+
+    plain = optimise_spring_parts(DESIGN, mv, "rms", mode="nominal").design
+    fitted = optimise_spring_parts(
+        DESIGN, mv, "rms", mode="nominal", targets_nm={"R4": target}
+    ).design
+    assert misfit(fitted) < 0.5 * misfit(plain)
+    assert fitted.part5 == plain.part5  # R5 kept its own target
