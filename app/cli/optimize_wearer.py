@@ -45,6 +45,12 @@ def run_wearer(args: argparse.Namespace, design: Design, out: Path) -> None:
     print(f"wrote {out}")
 
 
+def _cuffs(mm: dict) -> str:
+    if mm["upper_arm"] is None and mm["forearm"] is None:
+        return "cuffs at their default places, 0.5 l4 and 0.6 l5"
+    return f"cuffs {mm['upper_arm']} mm from S, {mm['forearm']} mm from the elbow"
+
+
 def format_wearer(doc: dict) -> str:
     """The text of a :func:`run_wearer` document."""
     c = doc["chosen"]
@@ -54,8 +60,7 @@ def format_wearer(doc: dict) -> str:
         f"  bound (any torque at the sprung joints, rigid reading on {doc['trusted_share']:.0%} "
         f"well-conditioned poses): {b['R4']:.1f}%",
         f"  with a spring added at R2: {b['R4+R2']:.1f}%; at R3: {b['R4+R3']:.1f}%",
-        f"  chosen: {c['label']} (cuffs {c['cuffs_mm']['upper_arm']} / "
-        f"{c['cuffs_mm']['forearm']} mm; None: the defaults)",
+        f"  chosen: {c['label']} ({_cuffs(c['cuffs_mm'])})",
         f"    relief in the bound's reading {c['rigid_relief_pct']:.1f}% = "
         f"{100 * doc['share_of_bound']:.0f}% of the bound",
         f"    at equilibrium: mean relief {c['mean_relief_pct']:.1f}%, worst pose "
@@ -65,7 +70,8 @@ def format_wearer(doc: dict) -> str:
         f"{100 * c['share_below_discomfort']:.0f}% of the time; misalignment mean "
         f"{c['misalignment_mean_mm']:.1f} mm, max {c['misalignment_max_mm']:.1f} mm",
         f"    motor peak (R4, R5) {c['motor_peak_nmm']:.1f} N*mm",
-        "  Pareto front (motor peak N*mm, mean relief % at equilibrium):",
+        "  Pareto front of the springs tried, cuffs at their default places (motor peak at "
+        "R4/R5, mean relief at equilibrium):",
     ]
     by_label = {x["label"]: x for x in doc["candidates"]}
     for label in doc["pareto_front"]:

@@ -134,11 +134,11 @@ def _candidate(label, alpha, design, cuff_set, dth, w, rows) -> Candidate:
 def ranked_best(candidates) -> Candidate:
     """The best candidate: the feasible ones (Candidate.feasible) if any; among them those
     within TIE_PCT of the best mean relief at equilibrium; of those the best relief in the
-    bound's reading."""
+    bound's reading, then (the same springs, other cuffs) the best at equilibrium."""
     pool = [c for c in candidates if c.feasible()] or list(candidates)
     top = max(c.objectives.mean_relief_pct for c in pool)
     near = [c for c in pool if c.objectives.mean_relief_pct >= top - TIE_PCT]
-    return max(near, key=lambda c: c.rigid_relief_pct)
+    return max(near, key=lambda c: (round(c.rigid_relief_pct, 6), c.objectives.mean_relief_pct))
 
 
 def pareto_front(candidates) -> tuple[Candidate, ...]:
