@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Set up ExoProto on a fresh machine: a virtual environment with the app (and, with --test,
-# what the tests need: pytest, Pinocchio, playwright, ruff, MuJoCo, OpenSim, matplotlib, plus
+# what the tests need: pytest, Pinocchio, playwright, ruff, MuJoCo, OpenSim, matplotlib, MyoArm
+# (myo-sim, the muscles extra), plus
 # Debian's Chromium and urdfdom's check_urdf). No browser is downloaded: the browser tests drive
 # Debian's /usr/bin/chromium.
 set -euo pipefail
@@ -17,8 +18,8 @@ fi
 PIP=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
 if [ "$want_test" = 1 ]; then
   # the tests cover MuJoCo/OpenSim, the compiled kernel (numba) and the Dask runs: all required
-  echo "[setup] installing the app with the test, engines, fast and cluster extras into .venv"
-  "${PIP[@]}" -e ".[test,engines,fast,cluster]"
+  echo "[setup] installing the app with the test, engines, fast, cluster and muscles extras into .venv"
+  "${PIP[@]}" -e ".[test,engines,fast,cluster,muscles]"
 else
   echo "[setup] installing the app (with the compiled kernel, numba, where it installs) into .venv"
   "${PIP[@]}" -e ".[fast]" || {
