@@ -18,8 +18,12 @@ Which moments the muscles supply (assumptions, stated):
   four coordinates (Jacobians, the rhythm included) are taken off the moments gravity asks for.
 - The forearm's rotation and the wrist are held (at the model's 0) by muscles not solved for;
   the elbow's share of those muscles is left out.
-- Statics: no velocity, no acceleration; a muscle's force is a F0 fl(L) + passive(L) (MuJoCo's
-  curves, velocity 0). Model activation is not EMG.
+- Statics: no velocity, no acceleration; a muscle's force is a F0 fl(L) (MuJoCo's force-length
+  curve, velocity 0). Passive fibre force is left out (INCLUDE_PASSIVE): MyoArm's MuJoCo passive
+  curve reaches half of F0 x fpmax at 1.4 optimal lengths, so that with the arm near the side the
+  middle deltoid alone pulls some 550 N passively (30 deg of abduction) and the solver spends the
+  rotator cuff against it; the arm at rest is silent in EMG, and MoBL-ARMS's own (Thelen) passive
+  curve is far softer. Model activation is not EMG.
 
 The glenoid check (an assumption, stated): the force the humeral head puts on the glenoid must
 point into the glenoid within a cone whose half-angles are those the glenoid's rim subtends at the
@@ -56,12 +60,14 @@ GLENOID_HALF_ANGLES_DEG = (
     math.degrees(math.asin(13.0 / 24.0)),  # anterior-posterior
 )
 SCAPULAR_PLANE_DEG = 30.0
+INCLUDE_PASSIVE = False  # see the module: MyoArm's passive curve, left out
 
 
 @dataclass(frozen=True)
 class MuscleResult:
     """N poses. q (N, 4) the model's coordinates; moment_arm (N, 4, m) m; force, passive,
-    length (N, m); net_nm {case: (N, 4)}; activation {case: (N, m)}; feasible {case: (N,)};
+    length (N, m) (passive: zeros unless INCLUDE_PASSIVE); net_nm {case: (N, 4)}; activation
+    {case: (N, m)}; feasible {case: (N,)};
     reaction_n {case: (N, 3)} the humeral head's force on the glenoid, thorax axes (X forward,
     Y up, Z right); glenoid_inside {case: (N,)}; glenoid_angle_deg {case: (N, 2)} the force's
     angle from the glenoid's centre line, superior-inferior (+ superior) and anterior-posterior
@@ -188,6 +194,7 @@ def muscles(
                 net[case][i] = base - q_dev
                 outside[case][i] = weight + fu + ff
     force, passive = mm.force_length(arm, length)
+    passive = passive if INCLUDE_PASSIVE else np.zeros_like(passive)
     activation, feasible, reaction, inside, angle = {}, {}, {}, {}, {}
     for case in CASES:
         sol = optimise.solve(moment_arm, force, passive, net[case])
@@ -221,7 +228,7 @@ def model_info() -> dict:
 def muscles_doc(result: MuscleResult) -> list[dict]:
     """One JSON object per pose (see docs/wearer.md): model, coordinates_rad, net_moment_nm,
     muscles (name, group, activation per case, force_n at full activation at that length,
-    passive_force_n, moment_arm_m per coordinate), joint_reaction_n per case (thorax axes),
+    moment_arm_m per coordinate), joint_reaction_n per case (thorax axes),
     and glenoid (inside, angles) and feasible per case."""
     info = model_info()
     out = []
@@ -235,7 +242,6 @@ def muscles_doc(result: MuscleResult) -> list[dict]:
                     "group": group,
                     "activation": {c: round(float(result.activation[c][i, j]), 6) for c in CASES},
                     "force_n": round(float(result.force[i, j]), 6),
-                    "passive_force_n": round(float(result.passive[i, j]), 6),
                     "moment_arm_m": dict(
                         zip(mm.COORDINATES, _r(result.moment_arm[i, :, j], 9), strict=True)
                     ),
