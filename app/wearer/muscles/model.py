@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from app.core.errors import ExoProtoError, InputError
+from app.wearer.muscles import geometry
 
 PACKAGE = "myo-sim"
 PACKAGE_VERSION = "0.2.3"
@@ -85,8 +86,6 @@ GROUPS = (
 )
 ABSENT_GROUPS = {"trapezius": "not in MyoArm (MoBL-ARMS has no scapulothoracic muscles)"}
 GRAVITY = np.array([0.0, 0.0, -9.81])  # the model's world: z up (it also has forward = -y)
-_IK_TOL_RAD = 1e-11
-_IK_ITER = 20
 
 
 class MuscleModelError(ExoProtoError):
@@ -117,8 +116,9 @@ class ArmModel:
     scapula: int
     head_body: int  # the body whose origin is the humeral head's centre (humphant_r)
     distal_mass: float  # the humerus and everything it carries, kg
-    distal: list  # per body: is it the humerus or one it carries
-    paths: tuple  # per muscle, its tendon's path elements (see _paths)
+    distal: np.ndarray  # (nbody,) bool: the humerus or a body it carries
+    paths: geometry.Paths  # what reading the tendons' paths needs
+    chain: tuple  # the shoulder's chain, torso to humerus (see _chain)
     total_mass: float
     torso_rot: np.ndarray  # (3, 3) thorax axes (X forward, Y up, Z right) in the model's world
     scapula_rot0: np.ndarray  # (3, 3) the scapula's orientation at the model's 0
@@ -170,6 +170,8 @@ def load() -> ArmModel:
             raise MuscleModelError(f"muscles: body {name} missing from {MODEL}")
         return i
 
+    if np.any(m.qpos0 != 0.0):
+        raise MuscleModelError(f"muscles: {MODEL}'s reference pose is not at 0 (qpos0)")
     joints = [jid(c + "_r") for c in COORDINATES]
     qadr = np.array([m.jnt_qposadr[j] for j in joints])
     basis = np.zeros((m.nv, 4))
@@ -210,8 +212,9 @@ def load() -> ArmModel:
         scapula=scapula,
         head_body=head,
         distal_mass=float(m.body_subtreemass[head]),
-        distal=_carried(m, head).tolist(),
-        paths=_paths(m, m.actuator_trnid[acts, 0]),
+        distal=geometry.carried_bodies(m, head),
+        paths=geometry.paths_of(m, m.actuator_trnid[acts, 0], geometry.carried_bodies(m, head)),
+        chain=geometry.chain_of(m, torso, bid("humerus_r")),
         total_mass=float(m.body_subtreemass[0]),
         torso_rot=d.xmat[torso].reshape(3, 3).copy(),
         scapula_rot0=d.xmat[scapula].reshape(3, 3).copy(),
@@ -270,55 +273,22 @@ def check_range(arm: ArmModel, q: np.ndarray, what: str = "pose") -> None:
             )
 
 
+def coordinates(arm: ArmModel, r_ht: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """The model's four coordinates (N, 4) rad for humerus orientations ``r_ht`` (N, 3, 3)
+    (ISB, thorax axes), from the direct reading ``start`` (N, 4) (plane, elevation,
+    plane + axial, elbow flexion): app.wearer.muscles.geometry.coordinates."""
+    return geometry.coordinates(arm.chain, arm.basis, r_ht, start)
+
+
+def humerus_in_torso(arm: ArmModel, q4: np.ndarray) -> np.ndarray:
+    """The model's humerus orientation in its torso (N, 3, 3) at coordinates ``q4`` (N, 4)."""
+    return geometry.humerus_in_torso(arm.chain, arm.basis, q4)
+
+
 def _set(arm: ArmModel, q4: np.ndarray) -> None:
     """Write the four coordinates and the girdle's (the rhythm) into the shared MjData."""
     qpos = arm.m.qpos0 + arm.basis @ q4  # hinges only: qpos and dof coincide
     arm.d.qpos[:] = qpos
-
-
-def _rot_to_vec(r: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis x angle) of the rotation matrix ``r`` (angles below pi)."""
-    c = np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(c)
-    w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    s = np.sin(angle)
-    return w * (0.5 if angle < 1e-8 else angle / (2.0 * s))
-
-
-def _ik(arm: ArmModel, r_target: np.ndarray, q4: np.ndarray) -> np.ndarray:
-    """Solve the three shoulder coordinates so that the humerus's orientation in the thorax
-    is ``r_target`` (3, 3) (thorax axes); ``q4`` the start (elbow kept). Lock held."""
-    import mujoco
-
-    m, d = arm.m, arm.d
-    jacr = np.zeros((3, m.nv))
-    target_world = arm.torso_rot @ r_target
-    q = q4.copy()
-    for _ in range(_IK_ITER):
-        _set(arm, q)
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        err = _rot_to_vec(target_world @ d.xmat[arm.humerus].reshape(3, 3).T)
-        if np.linalg.norm(err) < _IK_TOL_RAD:
-            break
-        mujoco.mj_jacBody(m, d, None, jacr, arm.humerus)
-        j = jacr @ arm.basis[:, :3]
-        lam = 1e-10
-        q[:3] += np.linalg.solve(j.T @ j + lam * np.eye(3), j.T @ err)
-    return q
-
-
-def coordinates(arm: ArmModel, r_ht: np.ndarray, start: np.ndarray) -> np.ndarray:
-    """The model's four coordinates (N, 4) rad for humerus orientations ``r_ht`` (N, 3, 3)
-    (ISB, thorax axes) and the direct reading ``start`` (N, 4) (plane, elevation,
-    plane + axial, elbow flexion)."""
-    out = np.empty_like(start)
-    shift = np.zeros(4)  # the last pose's correction of the direct reading: the next's start
-    with arm.lock:
-        for i in range(len(start)):
-            out[i] = _ik(arm, r_ht[i], start[i] + shift)
-            shift = out[i] - start[i]
-    return out
 
 
 @dataclass(frozen=True)
@@ -355,65 +325,6 @@ def _tendon_jac(arm: ArmModel) -> np.ndarray:
     return dense[arm.tendons]
 
 
-def _carried(m, root: int) -> np.ndarray:
-    out = np.zeros(m.nbody, dtype=bool)
-    out[root] = True
-    for b in range(root + 1, m.nbody):  # MuJoCo orders bodies parents first
-        out[b] = out[m.body_parentid[b]]
-    return out
-
-
-def _paths(m, tendons: np.ndarray) -> tuple:
-    """Per tendon, its path's elements (site?, object id, body carried?) in order."""
-    import mujoco
-
-    out = []
-    for t in tendons:
-        elems = []
-        for w in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
-            kind, oid = int(m.wrap_type[w]), int(m.wrap_objid[w])
-            if kind == mujoco.mjtWrap.mjWRAP_PULLEY:
-                raise MuscleModelError(f"muscles: tendon {t} has a pulley (not handled)")
-            is_site = kind == mujoco.mjtWrap.mjWRAP_SITE
-            body = int(m.site_bodyid[oid] if is_site else m.geom_bodyid[oid])
-            elems.append((is_site, oid, body))
-        out.append(tuple(elems))
-    return tuple(out)
-
-
-def _head_pull(arm: ArmModel) -> np.ndarray:
-    """dL_j/dx (3, m) for a translation x (world axes) of the humerus and all it carries, from
-    each tendon's path at the pose (mj_tendon done): minus the sum, over the path's segments
-    from a point on the trunk or girdle to one on the arm, of the unit vector from the arm's
-    point to the other (a muscle pulls the arm along it). tests check it against finite
-    differences of the tendon lengths with the humeral head moved."""
-    d = arm.d
-    xpos = d.wrap_xpos.reshape(-1, 3)
-    objs = d.wrap_obj.reshape(-1).tolist()
-    adrs, nums = d.ten_wrapadr.tolist(), d.ten_wrapnum.tolist()
-    distal = arm.distal
-    out = np.zeros((3, len(arm.tendons)))
-    for col, (t, path) in enumerate(zip(arm.tendons.tolist(), arm.paths, strict=True)):
-        adr, num = adrs[t], nums[t]
-        carried = []
-        k = 0
-        for is_site, oid, body in path:
-            if is_site:
-                carried.append(distal[body])
-                k += 1
-            elif k < num and objs[adr + k] == oid:  # the path wraps this geom: two points
-                carried += [distal[body], distal[body]]
-                k += 2
-        if k != num:
-            raise MuscleModelError(f"muscles: tendon {t}'s path could not be read")
-        for i in range(num - 1):
-            if carried[i] != carried[i + 1]:
-                j, o = (i, i + 1) if carried[i] else (i + 1, i)
-                u = xpos[adr + o] - xpos[adr + j]
-                out[:, col] -= u / np.sqrt(u @ u)
-    return out
-
-
 def mechanics(arm: ArmModel, q4: np.ndarray) -> Mechanics:
     """The model at coordinates ``q4`` (4,) rad (see :class:`Mechanics`). Lock held by the
     caller or taken here."""
@@ -440,7 +351,7 @@ def mechanics(arm: ArmModel, q4: np.ndarray) -> Mechanics:
     jh = np.zeros((3, m.nv))
     mujoco.mj_jac(m, d, jh, None, hand, arm.hand)
     scap = d.xmat[arm.scapula].reshape(3, 3).copy()
-    head_arm = _head_pull(arm)
+    head_arm = geometry.head_pull(d, arm.tendons, arm.paths)
     return Mechanics(
         q=q4.copy(),
         moment_arm=r,
