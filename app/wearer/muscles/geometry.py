@@ -13,11 +13,12 @@ _IK_TOL_RAD = 1e-11
 _IK_ITER = 30
 
 
-def chain_of(m, torso: int, humerus: int) -> tuple:
+def chain_of(m, torso: int, humerus: int, basis: np.ndarray) -> tuple:
     """The humerus's orientation in the torso as MuJoCo composes it: per body from the torso's
     child down to the humerus, its fixed rotation (body_quat) then its hinges' rotations about
-    their axes, in order. Returns ((kind, value), ...): ('R', (3, 3)) or ('hinge', (qpos
-    address, axis (3,)))."""
+    their axes, in order (successive fixed rotations merged). Returns ((R, None) or (None,
+    hinge), ...) with R (3, 3) and hinge (axis (3,), K, K @ K (the axis's cross-product matrix
+    and its square), d angle / d q4 (4,) from ``basis`` (nv, 4))."""
     import mujoco
 
     bodies = []
@@ -26,37 +27,43 @@ def chain_of(m, torso: int, humerus: int) -> tuple:
         bodies.append(b)
         b = m.body_parentid[b]
     steps: list = []
+    fixed = np.eye(3)
     for b in reversed(bodies):
         r = np.zeros(9)
         mujoco.mju_quat2Mat(r, m.body_quat[b])
-        steps.append(("R", r.reshape(3, 3)))
+        fixed = fixed @ r.reshape(3, 3)
         for j in range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]):
             if m.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
                 raise ValueError(f"muscles: joint {j} on the shoulder's chain is no hinge")
-            steps.append(("hinge", (int(m.jnt_qposadr[j]), m.jnt_axis[j].copy())))
+            axis = m.jnt_axis[j].copy()
+            k = np.array(
+                [[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]
+            )
+            steps += [(fixed, None), (None, (axis, k, k @ k, basis[m.jnt_dofadr[j]].copy()))]
+            fixed = np.eye(3)
+    steps.append((fixed, None))
     return tuple(steps)
 
 
-def _axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Rotations (N, 3, 3) about the unit ``axis`` (3,) by ``angle`` (N,) (Rodrigues)."""
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
-
-
-def humerus_in_torso(chain: tuple, basis: np.ndarray, q4: np.ndarray) -> np.ndarray:
+def humerus_in_torso(chain: tuple, q4: np.ndarray, jacobian: bool = False):
     """The model's humerus orientation in its torso (N, 3, 3) at coordinates ``q4`` (N, 4):
-    the ``chain`` of :func:`chain_of`, the hinges' angles ``basis`` @ q4 (from the model's
-    qpos0 = 0), all poses at once (tests check it against MuJoCo's)."""
-    qpos = q4 @ basis.T
-    out = np.broadcast_to(np.eye(3), (len(q4), 3, 3))
-    for kind, value in chain:
-        if kind == "R":
-            out = out @ value
-        else:
-            adr, axis = value
-            out = out @ _axis_angle(axis, qpos[:, adr])
-    return out
+    the ``chain`` of :func:`chain_of` (hinge angles from the model's qpos0 = 0), all poses at
+    once (tests check it against MuJoCo's). ``jacobian``: also d omega / d q4[:3] (N, 3, 3),
+    the humerus's angular velocity in the torso per shoulder coordinate."""
+    n = len(q4)
+    out = np.broadcast_to(np.eye(3), (n, 3, 3))
+    jac = np.zeros((n, 3, 3)) if jacobian else None
+    for fixed, hinge in chain:
+        if hinge is None:
+            out = out @ fixed
+            continue
+        axis, k, k2, rate = hinge
+        if jac is not None:
+            jac += (out @ axis)[:, :, None] * rate[None, None, :3]
+        angle = q4 @ rate
+        s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+        out = out @ (np.eye(3) + s * k + (1.0 - c) * k2)
+    return (out, jac) if jacobian else out
 
 
 def _rot_to_vec(r: np.ndarray) -> np.ndarray:
@@ -71,26 +78,20 @@ def _rot_to_vec(r: np.ndarray) -> np.ndarray:
     return w * f[:, None]
 
 
-def coordinates(chain: tuple, basis: np.ndarray, r_ht: np.ndarray, start: np.ndarray) -> np.ndarray:
+def coordinates(chain: tuple, r_ht: np.ndarray, start: np.ndarray) -> np.ndarray:
     """The model's four coordinates (N, 4) rad for humerus orientations ``r_ht`` (N, 3, 3)
     (ISB, thorax axes) and the direct reading ``start`` (N, 4) (plane, elevation,
     plane + axial, elbow flexion): Gauss-Newton on the three shoulder coordinates, all poses
-    at once, the Jacobian by forward differences, until the orientation is matched to
+    at once, the chain's own Jacobian, until the orientation is matched to
     _IK_TOL_RAD."""
     q = start.astype(float).copy()
-    h = 1e-7
     for _ in range(_IK_ITER):
-        now = humerus_in_torso(chain, basis, q)
+        now, jac = humerus_in_torso(chain, q, jacobian=True)
         err = _rot_to_vec(r_ht @ np.swapaxes(now, 1, 2))
         todo = np.abs(err).max(axis=1) >= _IK_TOL_RAD
         if not todo.any():
             break
-        jac = np.empty((int(todo.sum()), 3, 3))
-        for k in range(3):
-            dq = q[todo].copy()
-            dq[:, k] += h
-            moved = humerus_in_torso(chain, basis, dq)
-            jac[:, :, k] = _rot_to_vec(moved @ np.swapaxes(now[todo], 1, 2)) / h
+        jac = jac[todo]
         # Levenberg-Marquardt with a damping that vanishes with the error (Yamashita &
         # Fukushima): where the arm hangs the orientation fixes no plane of elevation, and the
         # damping keeps the plane near the start there

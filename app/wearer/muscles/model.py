@@ -214,7 +214,7 @@ def load() -> ArmModel:
         distal_mass=float(m.body_subtreemass[head]),
         distal=geometry.carried_bodies(m, head),
         paths=geometry.paths_of(m, m.actuator_trnid[acts, 0], geometry.carried_bodies(m, head)),
-        chain=geometry.chain_of(m, torso, bid("humerus_r")),
+        chain=geometry.chain_of(m, torso, bid("humerus_r"), basis),
         total_mass=float(m.body_subtreemass[0]),
         torso_rot=d.xmat[torso].reshape(3, 3).copy(),
         scapula_rot0=d.xmat[scapula].reshape(3, 3).copy(),
@@ -277,12 +277,12 @@ def coordinates(arm: ArmModel, r_ht: np.ndarray, start: np.ndarray) -> np.ndarra
     """The model's four coordinates (N, 4) rad for humerus orientations ``r_ht`` (N, 3, 3)
     (ISB, thorax axes), from the direct reading ``start`` (N, 4) (plane, elevation,
     plane + axial, elbow flexion): app.wearer.muscles.geometry.coordinates."""
-    return geometry.coordinates(arm.chain, arm.basis, r_ht, start)
+    return geometry.coordinates(arm.chain, r_ht, start)
 
 
 def humerus_in_torso(arm: ArmModel, q4: np.ndarray) -> np.ndarray:
     """The model's humerus orientation in its torso (N, 3, 3) at coordinates ``q4`` (N, 4)."""
-    return geometry.humerus_in_torso(arm.chain, arm.basis, q4)
+    return geometry.humerus_in_torso(arm.chain, q4)
 
 
 def _set(arm: ArmModel, q4: np.ndarray) -> None:

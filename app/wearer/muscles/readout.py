@@ -114,19 +114,22 @@ def model_start(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return humerus_in_thorax(theta), start
 
 
-def _cuff_wrenches(design: Design, theta_w: np.ndarray, eq, cuffs: Cuffs, fitted: str):
-    """Each cuff's wrench on the arm, wearer world: (F_u, M_u about G, F_f, M_f about the
-    wearer's elbow), each (N, 3), from the equilibrium ``eq``."""
+def _cuff_wrenches(design: Design, theta_w: np.ndarray, eqs: dict, cuffs: Cuffs, fitted: str):
+    """Per equilibrium of ``eqs`` ({case: eq}), each cuff's wrench on the arm, wearer world:
+    (F_u, M_u about G, F_f, M_f about the wearer's elbow), each (N, 3)."""
     k, rho = coupled.cuff_springs(cuffs, coupled.TORSION_NM_PER_DEG)
     arm = coupled.wearer_arm(design, theta_w, cuffs, rho, fitted)
     th0 = np.radians(np.asarray(design.theta0_deg))
-    p_dev = coupled.device_points(design, eq.dtheta + th0, cuffs, rho)
-    f_arm = k[None, :, None] * (p_dev - arm.points)  # the cuffs' springs pull the arm
     up, fore = slice(0, 3), slice(3, 6)
-    f_u, f_f = f_arm[:, up].sum(axis=1), f_arm[:, fore].sum(axis=1)
-    m_u = np.cross(arm.points[:, up] - arm.centre[:, None], f_arm[:, up]).sum(axis=1)
-    m_f = np.cross(arm.points[:, fore] - arm.elbow[:, None], f_arm[:, fore]).sum(axis=1)
-    return f_u, m_u, f_f, m_f
+    out = {}
+    for case, eq in eqs.items():
+        p_dev = coupled.device_points(design, eq.dtheta + th0, cuffs, rho)
+        f_arm = k[None, :, None] * (p_dev - arm.points)  # the cuffs' springs pull the arm
+        f_u, f_f = f_arm[:, up].sum(axis=1), f_arm[:, fore].sum(axis=1)
+        m_u = np.cross(arm.points[:, up] - arm.centre[:, None], f_arm[:, up]).sum(axis=1)
+        m_f = np.cross(arm.points[:, fore] - arm.elbow[:, None], f_arm[:, fore]).sum(axis=1)
+        out[case] = (f_u, m_u, f_f, m_f)
+    return out
 
 
 def _glenoid_axes(arm: mm.ArmModel, scap_rot: np.ndarray) -> np.ndarray:
@@ -167,10 +170,13 @@ def muscles(
     mm.check_range(arm, q)
     if equilibria is None:
         equilibria = {m: coupled.equilibrium(design, dth, m, cuffs, fitted) for m in ("off", "on")}
-    wrench = {
-        "springs_only": _cuff_wrenches(design, theta, equilibria["off"], cuffs, fitted),
-        "motors_on": _cuff_wrenches(design, theta, equilibria["on"], cuffs, fitted),
-    }
+    wrench = _cuff_wrenches(
+        design,
+        theta,
+        {"springs_only": equilibria["off"], "motors_on": equilibria["on"]},
+        cuffs,
+        fitted,
+    )
     to_model = arm.torso_rot @ _TO_THORAX
     n, nm = len(q), len(mm.MUSCLES)
     moment_arm, length, pull = np.empty((n, 4, nm)), np.empty((n, nm)), np.empty((n, 3, nm))
@@ -196,10 +202,16 @@ def muscles(
     force, passive = mm.force_length(arm, length)
     passive = passive if INCLUDE_PASSIVE else np.zeros_like(passive)
     activation, feasible, reaction, inside, angle = {}, {}, {}, {}, {}
-    for case in CASES:
-        sol = optimise.solve(moment_arm, force, passive, net[case])
-        activation[case], feasible[case] = sol.activation, sol.feasible
-        tension = sol.activation * force + passive
+    sol = optimise.solve(  # the three cases as one batch
+        np.concatenate([moment_arm] * 3),
+        np.concatenate([force] * 3),
+        np.concatenate([passive] * 3),
+        np.concatenate([net[c] for c in CASES]),
+    )
+    for c, case in enumerate(CASES):
+        rows = slice(c * n, (c + 1) * n)
+        activation[case], feasible[case] = sol.activation[rows], sol.feasible[rows]
+        tension = activation[case] * force + passive
         on_glenoid = outside[case] - np.einsum("nkm,nm->nk", pull, tension)
         inside[case], angle[case] = glenoid_check(on_glenoid, axes)
         reaction[case] = on_glenoid @ arm.torso_rot  # world -> thorax axes: R^T v, row-wise
