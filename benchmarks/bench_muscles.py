@@ -187,7 +187,8 @@ def main(argv: list[str] | None = None) -> None:
         eq_rates.append(len(x) / (time.perf_counter() - t))
     print(f"batched, {len(x)} poses of Mov 1 and Mov 3 (poses/s; target >= 1000):")
     print(f"  muscles, three cases, given the equilibria: best {max(rates):.0f}, "
-          f"median {statistics.median(rates):.0f} (per CPU second: best {max(cpu_rates):.0f})")  # fmt: skip
+          f"median {statistics.median(rates):.0f} "
+          f"(per CPU second: best {max(cpu_rates):.0f})")  # fmt: skip
     print(f"  the device's two equilibria: best {max(eq_rates):.0f}, "
           f"median {statistics.median(eq_rates):.0f}")  # fmt: skip
 
