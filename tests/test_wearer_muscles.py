@@ -271,10 +271,10 @@ def _alone(q):
     assert sol.feasible[0]
     a = sol.activation[0]
     groups = {}
-    for g in mm.GROUPS:
+    for g in mm.GROUPS:  # the share of the group's force at full activation that it uses
         idx = [j for j, (_, gj) in enumerate(mm.MUSCLES) if gj == g]
         if idx:
-            groups[g] = float(a[idx] @ arm.f0[idx] / arm.f0[idx].sum())
+            groups[g] = float(a[idx] @ f[0, idx] / f[0, idx].sum())
     tension = a * f[0] + p[0]
     jrf = arm.distal_mass * mm.GRAVITY - me.head_arm @ tension
     return groups, float(np.linalg.norm(jrf))

@@ -72,6 +72,13 @@ def register(sub) -> argparse.ArgumentParser:
         help="where the device's S meets the wearer's shoulder centre: at the paper's initial "
         "pose (default) or with the girdle at rest",
     )
+    sp.add_argument(
+        "--muscles",
+        action="store_true",
+        help="also the wearer's muscles for the three cases: MyoArm's activations by static "
+        "optimisation, per muscle and group, and the glenohumeral force (needs the muscles "
+        "extra: pip install 'exoproto[muscles]')",
+    )
     o = sp.add_mutually_exclusive_group()
     o.add_argument("--json", action="store_true", help="machine-readable output")
     o.add_argument("--out", metavar="F.csv", help="write one row per pose to a CSV")
@@ -125,11 +132,12 @@ def _run_task(args: argparse.Namespace, design, rom) -> None:
         ],  # fmt: skip
         "summary": task_summary(doc, shares),
     }
+    extra = _muscles(args, design, dtheta, doc, strict=True)
     _emit(
         args,
         dtheta,
         doc,
-        lambda: _task_text(doc["task"]) + "\n" + _text(doc, [(task.name, dtheta)]),
+        lambda: _task_text(doc["task"]) + "\n" + _text(doc, [(task.name, dtheta)]) + extra(),
     )
 
 
@@ -210,7 +218,48 @@ def run(args: argparse.Namespace) -> None:
             name: task_relief_of(doc, slice(int(a), int(b)))
             for (name, _), a, b in zip(segments, bounds[:-1], bounds[1:], strict=True)
         }
-    _emit(args, dtheta, doc, lambda: _text(doc, segments))
+    user_poses = getattr(args, "dtheta", None) is not None or getattr(args, "trajectory", None)
+    extra = _muscles(args, design, poses, doc, strict=bool(user_poses))
+    _emit(args, dtheta, doc, lambda: _text(doc, segments) + extra())
+
+
+def _muscles(args: argparse.Namespace, design, poses, doc: dict, strict: bool):
+    """With ``--muscles``: the muscles' document under ``doc['muscles']`` (one object for one
+    pose, a list for several: null for a pose outside the model's range, where ``strict`` is
+    False (the built-in pose sets); a user's pose outside it is refused with one line), and a
+    function giving the text lines to append."""
+    if not getattr(args, "muscles", False):
+        return lambda: ""
+    from app.io.report_wearer import format_muscles
+    from app.wearer.muscles import GROUPS, muscles, muscles_doc
+    from app.wearer.muscles.model import ABSENT_GROUPS
+    from app.wearer.muscles.readout import within_model
+    from app.wearer.poses import Poses
+
+    fitted = getattr(args, "fitted", "initial")
+    x = poses.dtheta if isinstance(poses, Poses) else np.asarray(poses)
+    keep = np.ones(len(x), dtype=bool) if strict else within_model(design, x)
+    note = ""
+    if keep.all():
+        docs = muscles_doc(muscles(design, poses if isinstance(poses, Poses) else x, None, fitted))
+        out: list = list(docs)
+    else:
+        docs = muscles_doc(muscles(design, x[keep], None, fitted)) if keep.any() else []
+        it = iter(docs)
+        out = [next(it) if k else None for k in keep]
+        note = (
+            f"  {int((~keep).sum())} of {len(x)} poses lie outside the model's coordinate "
+            "ranges (MyoArm's plane of elevation reaches 130 deg, its elbow 130 deg): left out"
+        )
+        doc["muscles_note"] = note.strip()
+    doc["muscles"] = out[0] if len(out) == 1 else out
+    if not docs:
+        return lambda: "\n" + note
+    return lambda: (
+        "\n"
+        + "\n".join(format_muscles(docs, GROUPS, ABSENT_GROUPS))
+        + ("\n" + note if note else "")
+    )
 
 
 def _emit(args: argparse.Namespace, dtheta: np.ndarray, doc: dict, text) -> None:
@@ -243,7 +292,34 @@ def _write_csv(path: Path, dtheta: np.ndarray, doc: dict) -> None:
     for cuff in ("upper_arm", "forearm"):
         for key in ("force_n", "pressure_kpa"):
             cols.append(Column(f"{cuff}_{key}", np.asarray(doc["cuffs"][cuff][key]), 3))
+    if "muscles" in doc:
+        cols += _muscle_columns(doc["muscles"], len(dtheta))
     write_csv(path, cols)
+
+
+def _muscle_columns(muscles, n: int) -> list:
+    """--muscles in the CSV: per group and case the share of the group's force at full
+    activation it uses (0-1; empty for a pose outside the model's range) and the glenohumeral
+    force's magnitude, N."""
+    from app.io.report_wearer import MUSCLE_CASES, muscle_groups
+    from app.io.tables import Column
+
+    per = [muscles] if isinstance(muscles, dict) else list(muscles)
+    groups = next((muscle_groups(d) for d in per if d is not None), None)
+    if groups is None or len(per) != n:
+        return []
+    cols = []
+    for case, _ in MUSCLE_CASES:
+        for g in groups[case]:
+            v = [muscle_groups(d)[case][g] if d is not None else np.nan for d in per]
+            cols.append(
+                Column(f"muscles_{g.replace(' ', '_').replace(',', '')}_{case}", np.array(v), 5)
+            )
+        jrf = [
+            np.linalg.norm(d["joint_reaction_n"][case]) if d is not None else np.nan for d in per
+        ]
+        cols.append(Column(f"glenohumeral_force_{case}_n", np.array(jrf), 3))
+    return cols
 
 
 def _text(doc: dict, segments) -> str:

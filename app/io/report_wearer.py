@@ -256,3 +256,56 @@ def _change(v: float | None) -> str:
 
 def _pct_text(v: float | None) -> str:
     return "-" if v is None else f"{v:.0f}%"
+
+
+MUSCLE_CASES = (("unassisted", "alone"), ("springs_only", "springs"), ("motors_on", "motors"))
+
+
+def muscle_groups(doc: dict) -> dict[str, dict[str, float]]:
+    """Per case and group, the share of the group's force at full activation that it uses,
+    sum a F / sum F (0-1), from one pose's ``muscles`` object (app.wearer.muscles.muscles_doc)."""
+    out: dict[str, dict[str, float]] = {}
+    for case, _ in MUSCLE_CASES:
+        used: dict[str, float] = {}
+        avail: dict[str, float] = {}
+        for e in doc["muscles"]:
+            used[e["group"]] = used.get(e["group"], 0.0) + e["activation"][case] * e["force_n"]
+            avail[e["group"]] = avail.get(e["group"], 0.0) + e["force_n"]
+        out[case] = {g: used[g] / avail[g] if avail[g] > 0 else 0.0 for g in used}
+    return out
+
+
+def format_muscles(docs: list[dict], groups: tuple[str, ...], absent: dict[str, str]) -> list[str]:
+    """Plain-text lines of the muscles over poses (``docs``: one ``muscles`` object per pose):
+    the mean activation per group (%) for the three cases and the relief with the springs
+    only (-: the group does next to nothing alone, under 0.5%), the poses the muscles cannot
+    hold, the glenohumeral reaction and the glenoid's check."""
+    per = [muscle_groups(d) for d in docs]
+    model = docs[0]["model"]
+    n = len(docs)
+    lines = [
+        f"muscles ({model['name']}, {model['package']} {model['version']}; static optimisation, "
+        f"{n} pose{'s' if n > 1 else ''}); model activation, not EMG:",
+        f"    {'group':<26}{'alone':>8}{'springs':>9}{'motors':>8}{'relief springs':>16}",
+    ]
+    for g in groups:
+        if g in absent:
+            lines.append(f"    {g:<26}  {absent[g]}")
+            continue
+        mean = {c: float(np.mean([p[c][g] for p in per])) for c, _ in MUSCLE_CASES}
+        alone = mean["unassisted"]
+        rel = 100.0 * (1.0 - mean["springs_only"] / alone) if alone >= 0.005 else None
+        lines.append(
+            f"    {g:<26}{100 * mean['unassisted']:7.1f}%{100 * mean['springs_only']:8.1f}%"
+            f"{100 * mean['motors_on']:7.1f}%{_pct_text(rel):>16}"
+        )
+    for case, label in MUSCLE_CASES:
+        bad = sum(not d["feasible"][case] for d in docs)
+        out = sum(not d["glenoid"][case]["inside"] for d in docs)
+        jrf = [float(np.linalg.norm(d["joint_reaction_n"][case])) for d in docs]
+        lines.append(
+            f"  {label}: glenohumeral force {np.mean(jrf):.0f} N mean, {max(jrf):.0f} N largest; "
+            f"outside the glenoid's cone at {out} of {n}"
+            + (f"; the muscles cannot hold {bad} of {n} poses" if bad else "")
+        )
+    return lines

@@ -23,6 +23,7 @@ glenohumeral joint's reaction force).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import threading
 import warnings
@@ -40,6 +41,12 @@ MODEL = "myoarm_r"
 INSTALL = "pip install 'exoproto[muscles]' (or: pip install myo-sim==0.2.3)"
 # the model's coordinates this module solves for, in order (their joint names end in "_r")
 COORDINATES = ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion")
+COORDINATE_WORDS = {  # what each is on the wearer's side (app.wearer.arm_angles)
+    "elv_angle": "plane of elevation",
+    "shoulder_elv": "humeral elevation",
+    "shoulder_rot": "plane of elevation + axial rotation",
+    "elbow_flexion": "elbow flexion",
+}
 # (muscle, group): every MyoArm muscle that crosses the shoulder or the elbow; the forearm's and
 # the hand's muscles (pronators aside, their moment arms at the elbow are millimetres) are left
 # to hold the forearm and the wrist, which this module keeps at the model's 0. MoBL-ARMS has no
@@ -146,13 +153,35 @@ def available() -> bool:
     return True
 
 
+@contextlib.contextmanager
+def _quiet_stderr():
+    """File descriptor 2 sent to /dev/null for the block (MuJoCo prints its warnings there)."""
+    import os
+    import sys
+
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):  # no real stderr (a test's capture)
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
 @functools.cache
 def load() -> ArmModel:
     """The model, compiled once (about 1.3 s) and kept."""
     mujoco, build_spec = _import()
     try:
-        with warnings.catch_warnings():  # the composer's note on an empty attach prefix
-            warnings.simplefilter("ignore")
+        with warnings.catch_warnings(), _quiet_stderr():  # the composer's note on an empty
+            warnings.simplefilter("ignore")  # attach prefix (a warning and a printed line)
             m = build_spec(MODEL).compile()
     except Exception as e:  # a model that will not compile is a refusal, not a crash
         raise MuscleModelError(f"muscles: the model {MODEL} of {PACKAGE} will not load: {e}") from e
@@ -267,7 +296,7 @@ def check_range(arm: ArmModel, q: np.ndarray, what: str = "pose") -> None:
         if len(bad):
             i = int(bad[0])
             raise InputError(
-                f"muscles: {what} {i} {name} (deg)",
+                f"muscles: {what} {i} {name} ({COORDINATE_WORDS[name]}, deg)",
                 round(float(np.degrees(q[i, k])), 1),
                 f"{np.degrees(lo):.1f} to {np.degrees(hi):.1f} deg (the range of {MODEL})",
             )

@@ -42,7 +42,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.core.errors import InputError
 from app.design.design import Design
 from app.design.kinematics import as_batch, theta_rad
 from app.model.evaluate import within_limits
@@ -51,6 +50,7 @@ from app.wearer.arm_angles import Angles, humerus_in_thorax
 from app.wearer.cuffs import Cuffs
 from app.wearer.muscles import model as mm
 from app.wearer.muscles import optimise
+from app.wearer.poses import Poses
 
 CASES = ("unassisted", "springs_only", "motors_on")
 # wearer world (x forward, y left, z up) -> thorax axes (X forward, Y up, Z right)
@@ -86,19 +86,25 @@ class MuscleResult:
     glenoid_angle_deg: dict
 
     def group_activation(self, case: str) -> dict[str, np.ndarray | None]:
-        """Per group (model.GROUPS), the F0-weighted mean activation (N,) of its muscles;
-        None for a group the model lacks."""
-        arm = mm.load()
-        groups = [g for _, g in mm.MUSCLES]
-        out: dict[str, np.ndarray | None] = {}
-        for g in mm.GROUPS:
-            idx = [j for j, gj in enumerate(groups) if gj == g]
-            if not idx:
-                out[g] = None
-                continue
-            w = arm.f0[idx]
-            out[g] = self.activation[case][:, idx] @ w / w.sum()
-        return out
+        """Per group (model.GROUPS), (N,): the share of the group's force at full activation
+        (at the pose's lengths) that it uses, sum a_j F_j / sum F_j; None for a group the model
+        lacks."""
+        return group_activation(self.activation[case], self.force)
+
+
+def group_activation(activation: np.ndarray, force: np.ndarray) -> dict[str, np.ndarray | None]:
+    """Per group, sum a_j F_j / sum F_j (N,) of activations and forces (N, m) (see
+    MuscleResult.group_activation)."""
+    groups = [g for _, g in mm.MUSCLES]
+    out: dict[str, np.ndarray | None] = {}
+    for g in mm.GROUPS:
+        idx = [j for j, gj in enumerate(groups) if gj == g]
+        if not idx:
+            out[g] = None
+            continue
+        f = force[:, idx]
+        out[g] = np.einsum("nj,nj->n", activation[:, idx], f) / np.maximum(f.sum(axis=1), 1e-12)
+    return out
 
 
 def model_start(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -157,12 +163,21 @@ def muscles(
     fitted: str = "initial",
     equilibria: dict | None = None,
 ) -> MuscleResult:
-    """The muscles at poses ``dtheta_rad`` ((6,) or (N, 6) rad, within Table 2), the device's
+    """The muscles at poses ``dtheta_rad`` ((6,) or (N, 6) rad, within Table 2; or
+    app.wearer.poses.Poses, whose equilibria wearer_report keeps are then shared), the device's
     cases from app.wearer.coupled (``equilibria``: {'off': eq, 'on': eq} already found, else
     found here), the cuffs ``cuffs`` (default Cuffs()), the shoulder fitted as ``fitted``.
     Refuses (InputError) a pose outside the model's range, naming the coordinate."""
     arm = mm.load()
     cuffs = Cuffs() if cuffs is None else cuffs
+    if isinstance(dtheta_rad, Poses):
+        if equilibria is None:
+            from app.wearer import _equilibrium  # wearer_report's, kept with the poses
+
+            equilibria = {
+                m: _equilibrium(design, dtheta_rad, m, cuffs, fitted) for m in ("off", "on")
+            }
+        dtheta_rad = dtheta_rad.dtheta
     dth = within_limits(design, as_batch(dtheta_rad))
     theta = theta_rad(design, dth)
     r_ht, start = model_start(theta)
@@ -282,6 +297,11 @@ def muscles_doc(result: MuscleResult) -> list[dict]:
     return out
 
 
-def check_case(case: str) -> None:
-    if case not in CASES:
-        raise InputError("case", case, f"one of {', '.join(repr(c) for c in CASES)}")
+def within_model(design: Design, dtheta_rad) -> np.ndarray:
+    """(N,) bool: the poses whose posture lies within the model's coordinate ranges."""
+    arm = mm.load()
+    dth = within_limits(design, as_batch(dtheta_rad))
+    r_ht, start = model_start(theta_rad(design, dth))
+    q = mm.coordinates(arm, r_ht, start)
+    lo, hi = arm.ranges[:, 0] - 1e-9, arm.ranges[:, 1] + 1e-9
+    return np.all((q >= lo) & (q <= hi), axis=1)
