@@ -6,7 +6,8 @@ own setting (``WearerView``: its switch, and demo mode's hiding of the misalignm
 the shared scene draws them for every page, and a page that hides them shadows them with
 hidden nodes of its own of the same names (viser 1.1.1's ``client.scene``).
 
-Every figure is app.wearer's (``wearer_report`` at the shown pose). That costs about 1.6 ms a
+Every figure is app.wearer's (``wearer_report`` at the shown pose; the muscle chart
+app.wearer.muscles', a few ms more, with the optional extra). That costs about 1.6 ms a
 pose (benchmarks/bench_wearer.py) and the drawing about 1 ms, together about as much as the rest
 of a slider event, so it runs in a worker thread: each change only records the pose, the worker
 computes the newest pose recorded (a fast drag's intermediate poses are skipped, and it computes
@@ -53,6 +54,7 @@ class WearerPanel:
         self.cuff_set = Cuffs()
         gui = ctx.gui
         self.h_readout = gui.add_html('<div data-testid="wearer">Computing…</div>')
+        self.h_muscles = gui.add_html('<div data-testid="wearer-muscles">Computing…</div>')
         self.h_follow = gui.add_checkbox(
             FOLLOW_LABEL,
             initial_value=False,
@@ -185,12 +187,13 @@ class WearerPanel:
             "upper_arm": (S + up_mm * 1e-3 * u4, u4),
             "forearm": (E + fore_mm * 1e-3 * u5, u5),
         }
-        return doc, limit, places, S, centre
+        return doc, limit, places, S, centre, _muscles(d, poses, self.cuff_set)
 
-    def _show(self, s: PrototypeState, doc: dict, limit: float, places, S, centre) -> None:
+    def _show(self, s: PrototypeState, doc: dict, limit: float, places, S, centre, muscles) -> None:
         """Write the readout and the scene (under the app's lock)."""
         self.doc = doc
         self.h_readout.content = wearer_html(doc, limit)
+        self.h_muscles.content = muscles
         self._follow_note(s)
         sc = self.ctx.scene
         rgb = {k: PRESSURE_RGB[doc["cuffs"][k]["level"][0]] for k in places}
@@ -220,6 +223,23 @@ class WearerPanel:
             self._cond.notify_all()
         if self._thread is not threading.current_thread():
             self._thread.join(timeout=10)
+
+
+def _muscles(design, poses: Poses, cuff_set: Cuffs) -> str:
+    """The muscle chart's HTML at the pose (app.wearer.muscles, the equilibria shared with the
+    report through ``poses``); without the optional extra, or for a pose outside the model's
+    range, the chart's place says so."""
+    from app.ui.readouts.muscles import muscles_html
+    from app.wearer.muscles import GROUPS, INSTALL, available, muscles, muscles_doc
+    from app.wearer.muscles.model import ABSENT_GROUPS
+
+    if not available():
+        return muscles_html(None, GROUPS, ABSENT_GROUPS, f"To see the muscles: {INSTALL}.")
+    try:
+        doc = muscles_doc(muscles(design, poses, cuff_set))[0]
+    except ExoProtoError as exc:
+        return muscles_html(None, GROUPS, ABSENT_GROUPS, str(exc))
+    return muscles_html(doc, GROUPS, ABSENT_GROUPS)
 
 
 class WearerView:
