@@ -66,7 +66,7 @@ def muscles_html(doc: dict | None, groups: tuple[str, ...], absent: dict[str, st
             pct = 100.0 * per[case].get(g, 0.0)
             bars.append(
                 f'<div title="{label}" style="display:flex;align-items:center;gap:4px">'
-                f'<div style="width:{min(pct, 100.0):.1f}px;height:6px;background:{colour}">'
+                f'<div style="width:{1.5 * min(pct, 100.0):.1f}px;height:6px;background:{colour}">'
                 f"</div>"
                 f'<span data-testid="muscle-{slug(g)}-{case}" style="font-size:0.75em">'
                 f"{pct:.1f}%</span></div>"
