@@ -360,3 +360,19 @@ def test_document_fields(result):
             )
             assert total == pytest.approx(first["net_moment_nm"][case][c], abs=1e-3)
     assert len(first["joint_reaction_n"]["unassisted"]) == 3
+
+
+def test_some_rows_of_shared_poses_are_those_poses_alone(poses):
+    """wearer --muscles on a built-in set: the report's equilibria cut to the rows kept give
+    what the poses alone give."""
+    from app.wearer import wearer_report
+    from app.wearer.poses import Poses
+
+    d = Design()
+    shared = Poses(d, poses[:4])
+    wearer_report(d, shared)  # finds and keeps the equilibria
+    cut = readout.muscles(d, shared, rows=np.array([True, False, True, False]))
+    alone = readout.muscles(d, poses[[0, 2]])
+    for case in readout.CASES:
+        assert np.allclose(cut.activation[case], alone.activation[case], atol=1e-12)
+        assert np.allclose(cut.net_nm[case], alone.net_nm[case], atol=1e-12)

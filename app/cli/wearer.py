@@ -244,7 +244,8 @@ def _muscles(args: argparse.Namespace, design, poses, doc: dict, strict: bool):
         docs = muscles_doc(muscles(design, poses if isinstance(poses, Poses) else x, None, fitted))
         out: list = list(docs)
     else:
-        docs = muscles_doc(muscles(design, x[keep], None, fitted)) if keep.any() else []
+        part = (poses, None, fitted, None, keep) if isinstance(poses, Poses) else (x[keep],)
+        docs = muscles_doc(muscles(design, *part)) if keep.any() else []
         it = iter(docs)
         out = [next(it) if k else None for k in keep]
         note = (

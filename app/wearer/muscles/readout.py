@@ -38,7 +38,7 @@ with the model's scapula. MyoArm carries no glenoid geometry of its own.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -138,6 +138,19 @@ def _cuff_wrenches(design: Design, theta_w: np.ndarray, eqs: dict, cuffs: Cuffs,
     return out
 
 
+def _rows(eq: coupled.Equilibrium, rows) -> coupled.Equilibrium:
+    """Some poses of an equilibrium (every per-pose array cut to ``rows``)."""
+    n = len(eq.dtheta)
+    return replace(
+        eq,
+        **{
+            f.name: getattr(eq, f.name)[rows]
+            for f in fields(eq)
+            if isinstance(getattr(eq, f.name), np.ndarray) and len(getattr(eq, f.name)) == n
+        },
+    )
+
+
 def _glenoid_axes(arm: mm.ArmModel, scap_rot: np.ndarray) -> np.ndarray:
     """(3, 3) rows: the glenoid's inward centre line, superior and anterior axes, model world."""
     c, s = math.cos(math.radians(SCAPULAR_PLANE_DEG)), math.sin(math.radians(SCAPULAR_PLANE_DEG))
@@ -162,12 +175,14 @@ def muscles(
     cuffs: Cuffs | None = None,
     fitted: str = "initial",
     equilibria: dict | None = None,
+    rows: np.ndarray | None = None,
 ) -> MuscleResult:
     """The muscles at poses ``dtheta_rad`` ((6,) or (N, 6) rad, within Table 2; or
-    app.wearer.poses.Poses, whose equilibria wearer_report keeps are then shared), the device's
-    cases from app.wearer.coupled (``equilibria``: {'off': eq, 'on': eq} already found, else
-    found here), the cuffs ``cuffs`` (default Cuffs()), the shoulder fitted as ``fitted``.
-    Refuses (InputError) a pose outside the model's range, naming the coordinate."""
+    app.wearer.poses.Poses, whose equilibria wearer_report keeps are then shared, ``rows``
+    (indices or a mask) then picking some of them), the device's cases from app.wearer.coupled
+    (``equilibria``: {'off': eq, 'on': eq} already found, else found here), the cuffs ``cuffs``
+    (default Cuffs()), the shoulder fitted as ``fitted``. Refuses (InputError) a pose outside
+    the model's range, naming the coordinate."""
     arm = mm.load()
     cuffs = Cuffs() if cuffs is None else cuffs
     if isinstance(dtheta_rad, Poses):
@@ -178,6 +193,9 @@ def muscles(
                 m: _equilibrium(design, dtheta_rad, m, cuffs, fitted) for m in ("off", "on")
             }
         dtheta_rad = dtheta_rad.dtheta
+        if rows is not None:
+            dtheta_rad = dtheta_rad[rows]
+            equilibria = {m: _rows(eq, rows) for m, eq in equilibria.items()}
     dth = within_limits(design, as_batch(dtheta_rad))
     theta = theta_rad(design, dth)
     r_ht, start = model_start(theta)
@@ -224,8 +242,8 @@ def muscles(
         np.concatenate([net[c] for c in CASES]),
     )
     for c, case in enumerate(CASES):
-        rows = slice(c * n, (c + 1) * n)
-        activation[case], feasible[case] = sol.activation[rows], sol.feasible[rows]
+        block = slice(c * n, (c + 1) * n)
+        activation[case], feasible[case] = sol.activation[block], sol.feasible[block]
         tension = activation[case] * force + passive
         on_glenoid = outside[case] - np.einsum("nkm,nm->nk", pull, tension)
         inside[case], angle[case] = glenoid_check(on_glenoid, axes)
