@@ -38,3 +38,21 @@ def test_wearer_tab_shows_wearer_report(exo, proto):
     assert exo.text("wearer-relief-shoulder") == (
         f"The springs take {relief:.0f}% of the effort off the shoulder."
     )
+
+
+def test_wearer_tab_draws_the_muscle_chart(exo, proto):
+    """The bar chart's figures read back from the page equal an independent call of
+    app.wearer.muscles for the pose set with the sliders (the muscles extra installed)."""
+    pytest.importorskip("myo_sim", reason="the optional muscles extra (myo-sim) is not installed")
+    from app.wearer.muscles import muscles
+
+    exo.set_joints(POSE)
+    proto.wearer.wait()
+    exo.tab("Wearer")
+    res = muscles(Design.paper(), np.radians(POSE))
+    for group, testid in (("deltoid middle", "deltoid-middle"), ("rotator cuff", "rotator-cuff")):
+        for case in ("unassisted", "springs_only", "motors_on"):
+            want = 100 * res.group_activation(case)[group][0]
+            shown = exo.wait_text(f"muscle-{testid}-{case}", f"{want:.1f}%", timeout_s=30)
+            assert float(shown.rstrip("%")) == pytest.approx(want, abs=0.051)
+    assert "less with the springs" in exo.text("wearer-muscles-less")
