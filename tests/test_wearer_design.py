@@ -206,3 +206,20 @@ def test_part_optimiser_fits_a_spring_to_a_given_target():
     ).design
     assert misfit(fitted) < 0.5 * misfit(plain)
     assert fitted.part5 == plain.part5  # R5 kept its own target
+
+
+def test_verdict_says_plainly_when_the_worn_device_hinders(tmp_path, capsys):
+    """overhead_150: every spring tried reads above 90% of the (rigid) bound yet hinders at
+    equilibrium; the verdict must say so in words, never as a success."""
+    from app.cli.optimize_wearer import verdict
+
+    out = tmp_path / "w.json"
+    args = ["optimize-springs", "--for", "wearer", "--task", "overhead_150", "--out", str(out)]
+    assert main([*args, "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["chosen"]["mean_relief_pct"] < 0  # the finding this test stands on
+    assert "work harder" in doc["verdict"] and "motors" in doc["verdict"]
+    helps = {"chosen": {"mean_relief_pct": 30.0, "share_worse": 0.05}, "candidates": []}
+    assert verdict(helps).startswith("It relieves the wearer's shoulder by 30%")
+    mixed = {"chosen": {"mean_relief_pct": 30.0, "share_worse": 0.4}, "candidates": []}
+    assert "work harder 40% of the time" in verdict(mixed)
