@@ -162,6 +162,8 @@ def test_cli_refuses(tmp_path, capsys, extra, message):
 
 
 def test_design_tools_for_the_wearer_return_what_the_cli_writes(tmp_path, capsys):
+    from html import escape
+
     from helpers_ui import running_app
 
     from app.ui.panels.tools import FOR, OBJECTIVES
@@ -186,6 +188,7 @@ def test_design_tools_for_the_wearer_return_what_the_cli_writes(tmp_path, capsys
         assert tools.result.design.to_dict() == written.to_dict()
         assert f"{doc['bounds_pct']['R4']:.1f}%" in html
         assert f"{100 * doc['share_of_bound']:.0f}% of the bound" in html
+        assert escape(doc["verdict"]) in html  # the CLI's verdict, in words, on the page
         tools.apply()
         assert app.state.design == written
 
@@ -211,7 +214,7 @@ def test_part_optimiser_fits_a_spring_to_a_given_target():
 def test_verdict_says_plainly_when_the_worn_device_hinders(tmp_path, capsys):
     """overhead_150: every spring tried reads above 90% of the (rigid) bound yet hinders at
     equilibrium; the verdict must say so in words, never as a success."""
-    from app.cli.optimize_wearer import verdict
+    from app.studies.wearer_design import verdict
 
     out = tmp_path / "w.json"
     args = ["optimize-springs", "--for", "wearer", "--task", "overhead_150", "--out", str(out)]

@@ -33,7 +33,6 @@ def run_wearer(args: argparse.Namespace, design: Design, out: Path) -> None:
     result = optimise_for_wearer(design, dth, shares, objective=args.objective, progress=progress)
     result.design.save(out)
     doc = {"task": name, "poses": len(dth), "out": str(out), **result.to_dict()}
-    doc["verdict"] = verdict(doc)
     doc["design_file_note"] = (
         "the cuffs' placement is not a design-file key: pass it as the wearer's cuffs "
         "(chosen.cuffs_mm)"
@@ -50,27 +49,6 @@ def _cuffs(mm: dict) -> str:
     if mm["upper_arm"] is None and mm["forearm"] is None:
         return "cuffs at their default places, 0.5 l4 and 0.6 l5"
     return f"cuffs {mm['upper_arm']} mm from S, {mm['forearm']} mm from the elbow"
-
-
-def verdict(doc: dict) -> str:
-    """One plain sentence: does the chosen design help the wearer at equilibrium? (The bound's
-    share is in the rigid reading and can read high where the worn device hinders.)"""
-    c = doc["chosen"]
-    rel, worse = c["mean_relief_pct"], 100 * c["share_worse"]
-    if rel < 0:
-        best = max(x["mean_relief_pct"] for x in doc["candidates"])
-        return (
-            f"With springs only, this device makes the wearer's shoulder work harder at this task "
-            f"({rel:.0f}% at equilibrium; the best spring tried {best:.0f}%): the share of the "
-            "bound is the rigid reading, which does not hold for the worn device. Use the motors "
-            "here, or a spring at a joint that has none (the R2/R3 bounds above)."
-        )
-    if worse > 15:
-        return (
-            f"It relieves the wearer's shoulder by {rel:.0f}% on average at equilibrium, but makes "
-            f"it work harder {worse:.0f}% of the time."
-        )
-    return f"It relieves the wearer's shoulder by {rel:.0f}% on average at equilibrium."
 
 
 def format_wearer(doc: dict) -> str:

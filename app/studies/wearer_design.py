@@ -99,7 +99,7 @@ class WearerDesign:
         return self.chosen.rigid_relief_pct / self.bounds_pct["R4"]
 
     def to_dict(self) -> dict:
-        return {
+        d = {
             "chosen": self.chosen.to_dict(),
             "bounds_pct": {k: round(v, 3) for k, v in self.bounds_pct.items()},
             "share_of_bound": round(self.share_of_bound(), 4),
@@ -107,6 +107,29 @@ class WearerDesign:
             "candidates": [c.to_dict() for c in self.candidates],
             "pareto_front": [c.label for c in self.front],
         }
+        d["verdict"] = verdict(d)
+        return d
+
+
+def verdict(doc: dict) -> str:
+    """One plain sentence: does the chosen design help the wearer at equilibrium? (The bound's
+    share is in the rigid reading and can read high where the worn device hinders.)"""
+    c = doc["chosen"]
+    rel, worse = c["mean_relief_pct"], 100 * c["share_worse"]
+    if rel < 0:
+        best = max(x["mean_relief_pct"] for x in doc["candidates"])
+        return (
+            f"With springs only, this device makes the wearer's shoulder work harder at this task "
+            f"({rel:.0f}% at equilibrium; the best spring tried {best:.0f}%): the share of the "
+            "bound is the rigid reading, which does not hold for the worn device. Use the motors "
+            "here, or a spring at a joint that has none (the R2/R3 bounds above)."
+        )
+    if worse > 15:
+        return (
+            f"It relieves the wearer's shoulder by {rel:.0f}% on average at equilibrium, but makes "
+            f"it work harder {worse:.0f}% of the time."
+        )
+    return f"It relieves the wearer's shoulder by {rel:.0f}% on average at equilibrium."
 
 
 def task_bounds(design: Design, dtheta_rad, shares=None) -> tuple[dict[str, float], np.ndarray]:

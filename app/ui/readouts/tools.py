@@ -131,6 +131,7 @@ def wearer_result_html(result, task: str, n_poses: int) -> str:
         f"equilibrium {c['mean_relief_pct']:.1f}% mean relief, worse than no device "
         f"{100 * c['share_worse']:.0f}% of the time, cuffs below 13.7 kPa "
         f"{100 * c['share_below_discomfort']:.0f}% of the time</p>"
+        f"<p data-testid='wearer-verdict'><b>{html.escape(d['verdict'])}</b></p>"
         "<table><tr><th class='l'>Pareto front</th><th>motor peak, N·mm</th>"
         f"<th>relief, %</th></tr>{front}</table>"
         "<p>Apply sets the springs; the cuffs' places (JSON of optimize-springs --for wearer) "
