@@ -20,6 +20,8 @@ from app.design.actuators import load_catalogue
 from app.design.design import Design
 from app.io.report import evaluate_movements
 from app.model.evaluate import Evaluation, evaluate
+from app.ui.access import Access
+from app.ui.access_key import needs_key, new_key, presenter_url
 from app.ui.pages import PageView
 from app.ui.panels.body import BodyPanel
 from app.ui.panels.compare import ComparePanel
@@ -88,7 +90,9 @@ TABS: tuple[tuple[str, viser.IconName, tuple[Callable[[AppContext], Panel], ...]
 class PrototypeApp:
     """Builds the scene and the panels on ``server`` and keeps them in step with one state."""
 
-    def __init__(self, server: viser.ViserServer, design: Design):
+    def __init__(self, server: viser.ViserServer, design: Design, key: str | None = None):
+        """``key``: the access key a page must show to edit (``app.ui.access``); None: every
+        page edits."""
         self.server = server
         self.gui = server.gui
         self.catalogue = load_catalogue()
@@ -111,6 +115,8 @@ class PrototypeApp:
                 self.panels.extend(make(self) for make in makers)
         self.demo = DemoPanel(self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS)
         self._blocks.append(self.demo)
+        self.access = Access(key, self.lock, lambda page, on: page.part(DemoView).show(on))
+        self.access.guard_server(server)
         self.server.on_client_connect(self._client_connected)
         self.server.on_client_disconnect(self._client_gone)
         with self.lock:
@@ -338,6 +344,9 @@ class PrototypeApp:
         (``page_view``: in portrait the arm moves left of the panel; a page whose demo was
         ticked by ``?demo=1`` before its view started gets the demo's camera)."""
         view = self.open_page(client.gui, client.scene, client.camera, key=client.client_id)
+        with self.lock:
+            # on a keyed server: a follower until it shows the key (its demo switch is its own)
+            self.access.open(client, view, own=[view.part(DemoView).h_switch])
 
         first = [True]  # the first report: the 3D view has just started
 
@@ -359,6 +368,7 @@ class PrototypeApp:
     def _client_gone(self, client: viser.ClientHandle) -> None:
         with self.lock:
             view = self.pages.pop(client.client_id, None)
+            self.access.close(client.client_id)
             if view is not None:
                 view.close()
 
@@ -369,17 +379,26 @@ def _geometry_key(s: PrototypeState) -> tuple:
 
 
 def serve(
-    design: Design, host: str = "127.0.0.1", port: int = 8080, block: bool = True
+    design: Design,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    block: bool = True,
+    key: str | None = None,
 ) -> tuple[viser.ViserServer, PrototypeApp]:
-    """Start the prototype; prints the URL. With ``block``, runs until Ctrl-C, then closes."""
+    """Start the prototype; prints the URL. With ``block``, runs until Ctrl-C, then closes.
+    ``key``: the presenter's access key; a host other than loopback always has one (a new one
+    when None, printed with the presenter's URL)."""
     t0 = time.perf_counter()
+    if key is None and needs_key(host):
+        key = new_key()
     server = viser.ViserServer(host=host, port=port, label="ExoProto", verbose=False)
-    app = PrototypeApp(server, design)
+    app = PrototypeApp(server, design, key)
     shown = "127.0.0.1" if host in ("0.0.0.0", "127.0.0.1", "localhost") else host
-    print(
-        f"ExoProto ready in {time.perf_counter() - t0:.1f} s: http://{shown}:{server.get_port()}",
-        flush=True,
-    )
+    url = f"http://{shown}:{server.get_port()}"
+    print(f"ExoProto ready in {time.perf_counter() - t0:.1f} s: {url}", flush=True)
+    if key is not None:
+        print(f"presenter (can edit): {presenter_url(url, key)}", flush=True)
+        print(f"followers (view only): {url}", flush=True)
     if not block:
         return server, app
     try:
