@@ -96,7 +96,7 @@ async def handle(client: Client, messages: list[dict]) -> None:
             client.html[m["uuid"]] = content
             if 'data-testid="status"' in content:
                 client.status_uuid = m["uuid"]
-            if 'data-testid="torques"' in content:
+            if 'data-testid="torques">' in content:  # the table, not a style sheet naming it
                 client.torques_uuid = m["uuid"]
             await _revision_from(client, content)
         elif kind == "GuiUpdateMessage":
@@ -106,7 +106,7 @@ async def handle(client: Client, messages: list[dict]) -> None:
             if "content" in updates:
                 content = updates["content"]
                 client.html[m["uuid"]] = content
-                if 'data-testid="torques"' in content:
+                if 'data-testid="torques">' in content:  # the table, not a style sheet naming it
                     client.torques_uuid = m["uuid"]
                 if m["uuid"] == client.status_uuid:
                     await _revision_from(client, content)

@@ -18,11 +18,13 @@ opens.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 
 import numpy as np
 import viser
 
+from app.core.errors import ExoProtoError
 from app.design.design import Design
 from app.io.report_wearer import ELASTIC_SAMPLES
 from app.ui.handles import set_value
@@ -37,7 +39,7 @@ from app.ui.readouts.demo import (
     movement_words,
     movements_title,
 )
-from app.ui.state import AppContext, Guard, Page, Update
+from app.ui.state import AppContext, Guard, Page, PrototypeState, Update
 from app.wearer import Poses, anatomy, cuffs, wearer_report
 
 SWITCH_LABEL = "Demo mode"
@@ -82,6 +84,12 @@ class DemoPanel:
         self.hide_css = hide_css
         self._on_toggle = on_toggle
         self._movement_cache: tuple[tuple, WearerFigures] | None = None
+        self._pose_cache: tuple[tuple, WearerFigures] | None = None
+        self._last: tuple[tuple, WearerFigures] | None = None  # the figures computed last
+        self._wanted = threading.Event()  # the worker is asked for the state shown
+        self._worker: threading.Thread | None = None
+        self._closed = False
+        self._html_memo: tuple[object, WearerFigures, str] | None = None
         self._lines: dict[str, str] = {}  # movement -> its line (from the design it first met)
         self.cuff_set = cuffs.Cuffs()  # the Wearer tab's cuffs (its defaults)
         self.views: list[DemoView] = []
@@ -102,19 +110,75 @@ class DemoPanel:
     def update(self, u: Update) -> None:
         pass  # each page's DemoView draws its own figures
 
-    def figures(self) -> WearerFigures:
-        """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs): over the
-        movement being played (cached per design and movement: the mean relief, the highest
-        cuff pressure), else at the pose shown."""
-        d = self.ctx.state.design
+    def _key(self, s: PrototypeState) -> tuple:
+        """What the figures depend on: the movement being played, else the pose shown."""
         if self.player.playing:
-            name = self.player.name
-            key = (d, name, self.player.duration_s, self.player.profile)
+            return ("movement", s.design, self.player.name, self.player.duration_s,
+                    self.player.profile)  # fmt: skip
+        return ("pose", s.design, tuple(s.dtheta_deg))
+
+    def figures(self) -> WearerFigures:
+        """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs), computed
+        now: over the movement being played (cached per design and movement: the mean relief,
+        the highest cuff pressure), else at the pose shown (cached per design and pose: every
+        page in demo mode draws the same figures)."""
+        s = self.ctx.state
+        key = self._key(s)
+        if key[0] == "movement":
             if self._movement_cache is None or self._movement_cache[0] != key:
-                figs = wearer_figures(d, self.player.movement.dtheta_rad, self.cuff_set, name)
+                name = self.player.name
+                figs = wearer_figures(
+                    s.design, self.player.movement.dtheta_rad, self.cuff_set, name
+                )
                 self._movement_cache = (key, figs)
-            return self._movement_cache[1]
-        return wearer_figures(d, np.radians(self.ctx.state.dtheta_deg)[None], self.cuff_set)
+            figs = self._movement_cache[1]
+        else:
+            if self._pose_cache is None or self._pose_cache[0] != key:
+                x = np.radians(s.dtheta_deg)[None]
+                self._pose_cache = (key, wearer_figures(s.design, x, self.cuff_set))
+            figs = self._pose_cache[1]
+        self._last = (key, figs)
+        return figs
+
+    def latest(self) -> WearerFigures:
+        """The figures of the state shown if they are computed, else the last ones computed
+        while a worker computes the new ones (at a pose they take about as long as a slider
+        event's whole work ten times over: on the update path they would hold every change, on
+        every page, back), then redraws every page in demo mode."""
+        if self._last is None:
+            return self.figures()
+        if self._last[0] != self._key(self.ctx.state):
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._work, daemon=True, name="exo-demo")
+                self._worker.start()
+            self._wanted.set()
+        return self._last[1]
+
+    def figures_html(self, ev, wearer: WearerFigures) -> str:
+        """``demo_figures`` of ``ev`` and ``wearer``, made once for every page it is drawn on
+        (the pages of one update get the same evaluation object; the memo holds it, so its id
+        is not reused)."""
+        memo = self._html_memo
+        if memo is None or memo[0] is not ev or memo[1] is not wearer:
+            memo = (ev, wearer, demo_figures(ev, self.ctx.catalogue, wearer))
+            self._html_memo = memo
+        return memo[2]
+
+    def _work(self) -> None:
+        while True:
+            self._wanted.wait()
+            self._wanted.clear()
+            if self._closed:
+                return
+            try:
+                self.figures()
+            except ExoProtoError:
+                continue  # the pose's readouts say what is wrong; the figures stay
+            with self.ctx.lock:
+                shown = [view for view in self.views if view.on]
+                ev = self.ctx.state.evaluation() if shown else None
+                for view in shown:
+                    view.draw(ev, self.latest())
 
     def line(self, name: str) -> str:
         """The line under movement ``name``'s button (``describe``), computed once per movement
@@ -125,7 +189,8 @@ class DemoPanel:
         return self._lines[name]
 
     def close(self) -> None:
-        pass
+        self._closed = True
+        self._wanted.set()
 
 
 class DemoView:
@@ -196,8 +261,8 @@ class DemoView:
         self.panel.toggled(self.page, on)
         for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
             h.visible = on
-        if on:
-            self._draw(self.panel.ctx.state.evaluation())
+        if on:  # the figures of the state shown, at once
+            self.draw(self.panel.ctx.state.evaluation(), self.panel.figures())
 
     def ready(self, marker_html: str) -> None:
         """Add ``marker_html`` (the page's ready signal) to the page's own address hook, once
@@ -213,12 +278,13 @@ class DemoView:
             with self._guard:
                 set_value(self.h_preset, preset_label(u.new))
         if self.on:
-            self._draw(u.evaluation)
+            self.draw(u.evaluation, self.panel.latest())
 
-    def _draw(self, ev) -> None:
+    def draw(self, ev, wearer: WearerFigures) -> None:
+        """Draw the figures of ``ev`` and the wearer's figures ``wearer`` (under the lock)."""
         # the style sheet that hides the technical blocks rides with the figures: both are
         # this page's alone, and shown only while its demo is on
-        figures = demo_figures(ev, self.panel.ctx.catalogue, self.panel.figures())
+        figures = self.panel.figures_html(ev, wearer)
         self.h_figures.content = self.panel.hide_css + DEMO_LAYOUT_CSS + figures
 
     def close(self) -> None:
