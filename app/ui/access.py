@@ -164,12 +164,12 @@ class Access:
             and set(message.updates) == {"value"}
         ):
             return True
-        self.refused += 1
         return False
 
-    def guard(self, interface: object) -> None:
+    def guard(self, interface: object, counted: bool = False) -> None:
         """Drop the messages ``allows`` refuses before ``interface`` (the server's websocket
-        server, or one page's connection) hands them to viser's handlers."""
+        server, or one page's connection) hands them to viser's handlers. viser hands every
+        message to both: the server's (``counted``) counts the refusals."""
         if self.key is None:
             return
         inner: Handler = interface._handle_incoming_message  # type: ignore[attr-defined]
@@ -177,12 +177,14 @@ class Access:
         async def handle(client_id: Any, message: Any) -> None:
             if self.allows(int(client_id), message):
                 await inner(client_id, message)
+            elif counted:
+                self.refused += 1
 
         interface._handle_incoming_message = handle  # type: ignore[attr-defined]
 
     def guard_server(self, server: viser.ViserServer) -> None:
         """Guard the messages to the shared GUI and scene (one call, when the app starts)."""
-        self.guard(server._websock_server)
+        self.guard(server._websock_server, counted=True)
 
     def open(
         self, client: viser.ClientHandle, page: PageView, own: Sequence[GuiHandle] = ()
