@@ -157,14 +157,12 @@ class Access:
         if self.presenter(client_id) or isinstance(message, FOLLOWER_MESSAGES):
             return True
         part = self.pages.get(client_id)
-        if (
+        return (
             part is not None
             and isinstance(message, _messages.GuiUpdateMessage)
             and message.uuid in part.own  # its key box, its own view (demo mode)
             and set(message.updates) == {"value"}
-        ):
-            return True
-        return False
+        )
 
     def guard(self, interface: object, counted: bool = False) -> None:
         """Drop the messages ``allows`` refuses before ``interface`` (the server's websocket
