@@ -4,9 +4,10 @@ The server is ``python -m app serve --key KEY`` in a subprocess (its memory its 
 page is a light client: a websocket client speaking viser's protocol, as the browser does
 (``load_test.py``'s): it announces a camera, receives the GUI and scene messages and keeps the
 readouts. No Chromium: 31 pages of software WebGL on 2 cores would measure the browser, not
-the server's fan-out (``--browsers N`` adds N real followers, their 3D view shrunk, timed in the
-page). The presenter shows the key through its own key box (what a page opened with ?key=
-does), then moves a joint slider at ``--rate`` changes per second for ``--seconds``.
+the server's fan-out (``--browsers N`` makes N of the followers Chromium pages, their 3D view
+shrunk, timed in the page's clock). The presenter shows the key through its own key box (what
+a page opened with ?key= does), then moves a joint slider at ``--rate`` changes per second for
+``--seconds``.
 
 Latency: the n-th change of the run is answered by state revision r0 + n (the status
 element's ``data-revision``, sent in the same batch as the torque table). For each follower,
@@ -126,7 +127,51 @@ async def until(check, timeout_s: float, what: str) -> None:
         await asyncio.sleep(0.02)
 
 
-async def run(url: str, key: str, followers: int, seconds: float, rate_hz: float, pid: int):
+# In a browser follower: the page's clock (Date.now, the same system clock as time.time here)
+# when each revision first reaches the status element's data-revision.
+REVISION_SEEN_JS = """
+(() => {
+  window.__exoSeen = {};
+  const look = () => {
+    const s = document.querySelector('[data-testid="status"]');
+    const r = s && s.getAttribute('data-revision');
+    if (r !== null && r !== undefined && !(r in window.__exoSeen)) window.__exoSeen[r] = Date.now();
+  };
+  new MutationObserver(look).observe(document, {subtree: true, childList: true,
+                                                attributes: true, characterData: true});
+})();
+"""
+
+
+async def open_browsers(http_url: str, n: int):
+    """``n`` Chromium follower pages (their 3D view shrunk, as the browser tests' pages), ready."""
+    from playwright.async_api import async_playwright
+
+    from app.ui.screenshot import (
+        CHROMIUM,
+        CHROMIUM_ARGS,
+        CLOSE_SOFTWARE_NOTICE_JS,
+        READY_SELECTOR,
+        SMALL_SCENE_JS,
+    )  # fmt: skip
+
+    pw = await async_playwright().start()
+    browser = await pw.chromium.launch(executable_path=str(CHROMIUM), args=list(CHROMIUM_ARGS))
+    pages = []
+    for _ in range(n):
+        page = await browser.new_page(viewport={"width": 1280, "height": 800})
+        for script in (CLOSE_SOFTWARE_NOTICE_JS, SMALL_SCENE_JS, REVISION_SEEN_JS):
+            await page.add_init_script(script)
+        await page.goto(http_url, timeout=120e3)
+        await page.wait_for_selector(READY_SELECTOR, state="attached", timeout=120e3)
+        await page.wait_for_selector('[data-testid="read-only"]', timeout=60e3)
+        pages.append(page)
+    return pw, browser, pages
+
+
+async def run(
+    url: str, key: str, followers: int, seconds: float, rate_hz: float, pid: int, browsers: int = 0
+):
     presenter = Page(0)
     pws, ptask = await connect(url, presenter)
     await until(lambda: presenter.key_box is not None, 30, "the presenter's key box")
@@ -134,7 +179,11 @@ async def run(url: str, key: str, followers: int, seconds: float, rate_hz: float
         encode({"type": "GuiUpdateMessage", "uuid": presenter.key_box, "updates": {"value": key}})
     )
     await until(lambda: edits(presenter), 30, "the presenter's page to edit")
-    pages = [Page(i + 1) for i in range(followers)]
+    pw = browser = None
+    tabs: list = []
+    if browsers:
+        pw, browser, tabs = await open_browsers(url.replace("ws://", "http://"), browsers)
+    pages = [Page(i + 1) for i in range(followers - browsers)]
     conns = []
     t_join = time.perf_counter()
     for p in pages:
@@ -154,6 +203,7 @@ async def run(url: str, key: str, followers: int, seconds: float, rate_hz: float
     lo, hi = d.dtheta_min_deg[JOINT] + 1, d.dtheta_max_deg[JOINT] - 1
     n = int(round(seconds * rate_hz))
     sent_at: list[float] = []
+    sent_wall: list[float] = []  # time.time(): the browser pages' clock
     rss = [(0.0, rss_mb(pid))]
     t_start = time.perf_counter()
 
@@ -169,6 +219,7 @@ async def run(url: str, key: str, followers: int, seconds: float, rate_hz: float
         value = lo + (hi - lo) * (phase if phase <= 1 else 2 - phase) + k * 1e-6
         presenter.values[uuid] = value
         sent_at.append(time.perf_counter())
+        sent_wall.append(time.time() * 1e3)
         await pws.send(
             encode({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": value}})
         )
@@ -190,7 +241,19 @@ async def run(url: str, key: str, followers: int, seconds: float, rate_hz: float
             i = np.searchsorted(revs, r0 + k + 1)
             if i < len(revs):
                 latencies.append((times[i] - t_sent) * 1e3)
+    browser_ms = []
+    browser_final = []
+    for tab in tabs:
+        seen = {int(r): t for r, t in (await tab.evaluate("window.__exoSeen")).items()}
+        revs = np.array(sorted(seen))
+        times = np.array([seen[r] for r in revs])
+        for k, t_sent in enumerate(sent_wall):
+            i = np.searchsorted(revs, r0 + k + 1)
+            if i < len(revs):
+                browser_ms.append(times[i] - t_sent)
+        browser_final.append(int(revs.max()) if len(revs) else -1)
     ended = [(p.index, p.revision) for p in everyone if p.revision != final]
+    ended += [(f"browser {i}", r) for i, r in enumerate(browser_final) if r != final]
     consistency = check_consistency(everyone)
     table = presenter.html.get(presenter.torques_uuid or "", "")
     odd = [p.index for p in pages if p.html.get(p.torques_uuid or "", "") != table]
@@ -208,11 +271,14 @@ async def run(url: str, key: str, followers: int, seconds: float, rate_hz: float
     for ws, task in [(pws, ptask), *conns]:
         await ws.close()
         task.cancel()
+    if browser is not None:
+        await browser.close()
+        await pw.stop()
     return {
         "n": n, "elapsed": elapsed, "latencies": np.array(latencies), "final": final,
         "ended": ended, "consistency": consistency, "values_differ": sorted(last),
         "moved_by_followers": moved, "rss": rss, "join_s": join_s,
-        "rx_mb": sum(p.bytes for p in everyone) / 1e6,
+        "rx_mb": sum(p.bytes for p in everyone) / 1e6, "browser_ms": np.array(browser_ms),
     }  # fmt: skip
 
 
@@ -221,6 +287,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--followers", type=int, default=30)
     parser.add_argument("--seconds", type=float, default=60.0)
     parser.add_argument("--rate", type=float, default=10.0, help="presenter's changes per second")
+    parser.add_argument(
+        "--browsers", type=int, default=0, metavar="N",
+        help="N of the followers are Chromium pages (3D view shrunk), timed in the page",
+    )  # fmt: skip
     args = parser.parse_args(argv)
 
     port, key = free_port(), new_key()
@@ -248,21 +318,31 @@ def main(argv: list[str] | None = None) -> int:
             f"{args.rate:g} changes/s for {args.seconds:g} s, python -m app serve --key "
             f"(pid {proc.pid})"
         )
+        ws_pages = args.followers - args.browsers
         print(
-            "  every page is a websocket client speaking viser's protocol (no Chromium: 31 "
-            "software-WebGL pages on 2 cores would time the browser); a follower's readout = "
-            "the frame that brings the status element's revision (the torque table rides in "
-            "the same batch)"
+            f"  lighter followers: the presenter and {ws_pages} followers are websocket clients "
+            "speaking viser's protocol, not Chromium (31 software-WebGL pages on 2 cores would "
+            f"time the browser); {args.browsers} followers are Chromium pages, 3D view shrunk. "
+            "A follower's readout: the status element's revision, which rides in the torque "
+            "table's batch"
         )
         res = asyncio.run(
-            run(f"ws://127.0.0.1:{port}", key, args.followers, args.seconds, args.rate, proc.pid)
+            run(
+                f"ws://127.0.0.1:{port}",
+                key,
+                args.followers,
+                args.seconds,
+                args.rate,
+                proc.pid,
+                args.browsers,
+            )  # fmt: skip
         )
     finally:
         proc.terminate()
         proc.wait(timeout=10)
     tracebacks = log.read_text().count("Traceback")
     lat = res["latencies"]
-    expected = res["n"] * args.followers
+    expected = res["n"] * (args.followers - args.browsers)
     print(
         f"  followers joined in {res['join_s']:.1f} s; changes sent {res['n']} in "
         f"{res['elapsed']:.1f} s"
@@ -270,11 +350,20 @@ def main(argv: list[str] | None = None) -> int:
     if lat.size:
         p = {q: float(np.percentile(lat, q)) for q in (50, 95, 99)}
         print(
-            f"  presenter's change -> follower's readout ({lat.size} of {expected} answered): "
+            f"  presenter's change -> follower's readout, websocket pages ({lat.size} of "
+            f"{expected} answered): "
             + ", ".join(f"p{q} {v:.0f} ms" for q, v in p.items())
             + f", max {lat.max():.0f} ms"
         )
-    print(f"  received {res['rx_mb']:.1f} MB over all pages")
+    bms = res["browser_ms"]
+    if args.browsers:
+        q = {k: float(np.percentile(bms, k)) for k in (50, 95, 99)} if bms.size else {}
+        print(
+            f"  of them {args.browsers} Chromium pages (3D view shrunk), in the page's clock "
+            f"({bms.size} of {res['n'] * args.browsers} answered): "
+            + ", ".join(f"p{k} {v:.0f} ms" for k, v in q.items())
+        )
+    print(f"  received {res['rx_mb']:.1f} MB over the websocket pages")
     ok_end = not res["ended"] and not res["consistency"] and not res["values_differ"]
     print(
         f"  every follower ends on the presenter's state (revision {res['final']}, joint values, "
