@@ -225,3 +225,51 @@ def test_serve_refuses_a_short_key_as_one_line():
         "error: --key = 'abc' is invalid: expected at least 16 characters of A-Z, a-z, 0-9, _ "
         "and -\n"
     )
+
+
+# ---- followers in demo mode: the wearer's figures off the update path ------------------------
+def _shoulder_pct(html: str) -> str:
+    m = re.search(r'data-testid="demo-shoulder-pct"[^>]*>([^<]*)<', html)
+    assert m, "demo-shoulder-pct not in the figures"
+    return m.group(1)
+
+
+def test_many_demo_pages_take_one_figure_computation_off_the_update_path(monkeypatch):
+    import threading
+
+    import numpy as np
+    from helpers_ui import running_app
+
+    from app.ui.panels import demo as demo_module
+    from app.wearer import wearer_report
+
+    calls: list[str] = []
+    real = demo_module.wearer_figures
+
+    def counted(*args, **kwargs):
+        calls.append(threading.current_thread().name)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(demo_module, "wearer_figures", counted)
+    with running_app() as app:
+        views = [app.open_page().part(DemoView) for _ in range(5)]
+        with app.lock:
+            for v in views:
+                v.show(True)
+        assert calls == [threading.current_thread().name]  # the first page's; cached for the rest
+        calls.clear()
+        pose = (0.0, -10.0, 30.0, 20.0, -40.0, -80.0)
+        app.apply(lambda s: s.with_pose(pose))
+        deadline = time.perf_counter() + 30
+        doc = wearer_report(Design.paper(), np.radians(pose))  # the Wearer tab's reading
+        un = doc["shoulder_moment_nmm"]["unassisted"][0]
+        so = doc["shoulder_moment_nmm"]["springs_only"][0]
+        want = f"{100.0 * (1.0 - so / un):.0f}%"
+        while time.perf_counter() < deadline:
+            with app.lock:
+                shown = {_shoulder_pct(v.h_figures.content) for v in views}
+            if shown == {want}:
+                break
+            time.sleep(0.05)
+        assert shown == {want}  # every page, the new pose's figure
+        assert calls == ["exo-demo"]  # once, in the worker: never in the applying thread
