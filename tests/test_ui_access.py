@@ -22,6 +22,7 @@ from app.ui import access_key
 from app.ui.access import READ_ONLY_TEXT, WRONG_KEY_TEXT
 from app.ui.access_key import checked_key, key_matches, needs_key, new_key
 from app.ui.panels.demo import DemoView
+from app.ui.panels.hand import GIZMO_NAME
 from app.ui.server import PrototypeApp
 
 REPO = Path(__file__).resolve().parent.parent
@@ -100,8 +101,11 @@ async def _pages(app: PrototypeApp) -> None:
         await bf.until(lambda: bf.edits(presenter), 30, "the presenter's page to edit")
         ids = sorted(app.access.pages)
         assert [app.access.presenter(i) for i in ids] == [True, False]
-        # the follower's page is in demo mode, the presenter's not
+        # the follower's page is in demo mode, the presenter's not; the follower's hides the
+        # hand's gizmo under a hidden node of its own, the presenter's has removed its own
         assert [app.page(i).part(DemoView).on for i in ids] == [False, True]
+        assert [[h.name for h in app.access.pages[i].hidden] for i in ids] == [[], [GIZMO_NAME]]
+        assert not app.access.pages[ids[1]].hidden[0].visible
 
         r4 = sorted(u for lbl, u in presenter.sliders.items() if lbl.startswith("Δθ4"))[0]
         rev, refused = app.state.revision, app.access.refused

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Coroutine, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import viser
@@ -95,11 +95,13 @@ HOOK_HTML = (
     + KEY_HOOK_JS
     + '">'
 )
-# A follower's controls, greyed (its page's script swallows the input itself).
+# A follower's controls, greyed (its page's script swallows the input itself), and the hint on
+# dragging the hand gone (its page hides the hand's gizmo).
 READ_ONLY_CSS = (
     "<style>"
     + ",".join(f"body:has([data-testid=read-only]) {c}" for c in _CONTROLS.split(","))
-    + "{opacity:0.6;cursor:not-allowed !important}</style>"
+    + "{opacity:0.6;cursor:not-allowed !important}"
+    + 'div:has(> [data-testid="reach"]){display:none !important}</style>'
 )
 MARKER_STYLE = (
     "padding:6px 10px;margin:2px 0;border-radius:6px;background:#fff4e6;color:#7a3e00;"
@@ -117,6 +119,7 @@ class AccessPage:
     element: viser.GuiHtmlHandle
     own: frozenset[str]  # the uuids of the page's key box and its own view controls
     presenter: bool = False
+    hidden: list[viser.SceneNodeHandle] = field(default_factory=list)  # see Access.hide
 
 
 GuiHandle = viser.GuiInputHandle[Any]
@@ -127,17 +130,23 @@ class Access:
     """The server's access key (None: every page edits) and its pages' roles.
 
     ``show_demo(page, on)`` turns a page's demo mode on or off (called under ``lock``); the
-    app passes its own. ``refused`` counts the messages dropped from followers."""
+    app passes its own. ``hide``: the names of shared scene nodes a follower's page hides
+    (the hand's gizmo, whose drag the server would drop), each under a hidden node of the
+    page's own of the same name (viser 1.1.1 shows a page's own variant of a name over the
+    shared one, and the shared one again, up to date, once the page's is removed).
+    ``refused`` counts the messages dropped from followers."""
 
     def __init__(
         self,
         key: str | None,
         lock: threading.RLock,
         show_demo: Callable[[PageView, bool], None],
+        hide: Sequence[str] = (),
     ):
         self.key = None if key is None else checked_key(key)
         self.lock = lock
         self.show_demo = show_demo
+        self.hide = tuple(hide)
         self.pages: dict[int, AccessPage] = {}  # client id -> its part
         self.refused = 0
 
@@ -228,5 +237,12 @@ class Access:
                 f"{READ_ONLY_TEXT}{note}</div>{READ_ONLY_CSS}"
             )
         part.element.content = html
+        if not part.presenter and not part.hidden:
+            part.hidden = [part.page.scene.add_frame(n, show_axes=False, visible=False)
+                           for n in self.hide]  # fmt: skip
+        elif part.presenter:
+            for h in part.hidden:
+                h.remove()
+            part.hidden = []
         if not wrong:
             self.show_demo(part.page, not part.presenter)

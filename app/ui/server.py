@@ -28,7 +28,7 @@ from app.ui.panels.compare import ComparePanel
 from app.ui.panels.demo import DemoPanel, DemoView
 from app.ui.panels.device import DevicePanel
 from app.ui.panels.files import FilesPanel
-from app.ui.panels.hand import HandGizmo
+from app.ui.panels.hand import GIZMO_NAME, HandGizmo
 from app.ui.panels.live import LiveReadouts
 from app.ui.panels.load import LoadRings
 from app.ui.panels.movements import Player
@@ -115,7 +115,9 @@ class PrototypeApp:
                 self.panels.extend(make(self) for make in makers)
         self.demo = DemoPanel(self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS)
         self._blocks.append(self.demo)
-        self.access = Access(key, self.lock, lambda page, on: page.part(DemoView).show(on))
+        self.access = Access(
+            key, self.lock, lambda page, on: page.part(DemoView).show(on), hide=[GIZMO_NAME]
+        )
         self.access.guard_server(server)
         self.server.on_client_connect(self._client_connected)
         self.server.on_client_disconnect(self._client_gone)
