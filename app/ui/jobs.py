@@ -57,13 +57,13 @@ class Jobs:
 
     def add(
         self,
-        button: viser.GuiButtonHandle,
+        button: viser.GuiButtonHandle | None,
         bar: GuiProgressBarHandle,
         show_error: ShowError,
         errors: tuple[type[Exception], ...] = (ExoProtoError,),
     ) -> Job:
-        """A job started by ``button``, its progress on ``bar``, its refusals and failures (the
-        exceptions ``errors``) given to ``show_error``."""
+        """A job started by ``button`` (None: by the panel itself), its progress on ``bar``,
+        its refusals and failures (the exceptions ``errors``) given to ``show_error``."""
         job = Job(self, button, bar, show_error, errors)
         self._jobs.append(job)
         return job
@@ -85,7 +85,8 @@ class Jobs:
 
     def _running(self, on: bool, bar: GuiProgressBarHandle) -> None:
         for job in self._jobs:
-            job.button.disabled = on
+            if job.button is not None:
+                job.button.disabled = on
         set_value(bar, START_PERCENT)
         bar.visible = on
 
@@ -96,7 +97,7 @@ class Job:
     def __init__(
         self,
         jobs: Jobs,
-        button: viser.GuiButtonHandle,
+        button: viser.GuiButtonHandle | None,
         bar: GuiProgressBarHandle,
         show_error: ShowError,
         errors: tuple[type[Exception], ...],

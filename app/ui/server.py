@@ -109,7 +109,9 @@ class PrototypeApp:
         for title, icon, makers in TABS:
             with self.h_tabs.add_tab(title, icon=icon):
                 self.panels.extend(make(self) for make in makers)
-        self.demo = DemoPanel(self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS)
+        self.demo = DemoPanel(
+            self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS, self.workspace.relief
+        )
         self._blocks.append(self.demo)
         self.server.on_client_connect(self._client_connected)
         self.server.on_client_disconnect(self._client_gone)

@@ -14,20 +14,29 @@ ones of its own of the same names). ``?demo=1`` is
 read by the page itself: a tiny script in an HTML element (an image's error handler, since
 viser inserts HTML without running ``<script>``) ticks that page's switch once when the page
 opens.
+
+Under the figures, one sentence on overhead work (the shoulder's relief over the task library's
+overhead tasks, app.wearer.tasks, springs alone) with a picture of the poses where the device
+gets in the way (the shoulder relief map, app/ui/panels/relief.py, worked out in the background):
+the sentence is shared by the pages and made once per design.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
 import viser
 
+from app.core.errors import ExoProtoError
 from app.design.design import Design
+from app.design.kinematics import forward, theta_rad
 from app.io.report_wearer import ELASTIC_SAMPLES
 from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
+from app.ui.panels.relief import ReliefMaps
 from app.ui.readouts.common import SCROLLBAR_PX
 from app.ui.readouts.demo import (
     WearerFigures,
@@ -37,10 +46,12 @@ from app.ui.readouts.demo import (
     movement_words,
     movements_title,
 )
+from app.ui.readouts.relief import hinder_picture, overhead_sentence
 from app.ui.state import AppContext, Guard, Page, Update
-from app.wearer import Poses, anatomy, cuffs, wearer_report
+from app.wearer import Poses, anatomy, cuffs, tasks, wearer_report
 
 SWITCH_LABEL = "Demo mode"
+OVERHEAD_TASKS = ("overhead_90", "overhead_120", "overhead_150")  # app.wearer.tasks, equal time
 # the figures keep clear of the panel's scrollbar (drawn over the panel's right edge)
 DEMO_LAYOUT_CSS = (
     f'<style>[data-testid="demo-figures"]{{padding-right:{SCROLLBAR_PX}px;'
@@ -75,6 +86,7 @@ class DemoPanel:
         box: viser.GuiFolderHandle,
         on_toggle: Callable[[Page, bool], None],
         hide_css: str,
+        relief: ReliefMaps | None = None,
     ):
         self.ctx = ctx
         self.player = player
@@ -86,6 +98,10 @@ class DemoPanel:
         self.cuff_set = cuffs.Cuffs()  # the Wearer tab's cuffs (its defaults)
         self.views: list[DemoView] = []
         player.on_movements_changed(self._movements_changed)
+        self.relief = relief
+        self._overhead: tuple[tuple, str] | None = None  # (design, map shown?) -> sentence
+        if relief is not None:
+            relief.on_ready(self._relief_ready)
 
     def attach(self, page: Page) -> DemoView:
         view = DemoView(self, page)
@@ -115,6 +131,40 @@ class DemoPanel:
                 self._movement_cache = (key, figs)
             return self._movement_cache[1]
         return wearer_figures(d, np.radians(self.ctx.state.dtheta_deg)[None], self.cuff_set)
+
+    def _relief_ready(self) -> None:
+        for view in self.views:
+            if view.on:
+                view.draw_overhead()
+
+    def overhead_html(self) -> str:
+        """The sentence on overhead work for the current design (cached per design and
+        whether its relief map is known yet; the map's job is started here); "" without a map
+        source or when the design cannot reach the overhead postures."""
+        if self.relief is None:
+            return ""
+        d = self.ctx.state.design
+        m = self.relief.current()
+        key = (d, m is not None)
+        if self._overhead is None or self._overhead[0] != key:
+            try:
+                pct = overhead_relief_pct(d, self.cuff_set)
+                reached = True
+            except ExoProtoError:  # the design's ranges miss an overhead posture
+                pct, reached = None, False
+            if not reached:
+                text = ""
+            elif m is None:
+                text = overhead_sentence(pct, None)
+            else:
+                hinders = m.classes == "hinders"
+                s_m = forward(d, theta_rad(d, np.zeros((1, 6)))).S[0]
+                picture = hinder_picture(m.Q_m, hinders, s_m)
+                text = overhead_sentence(pct, picture, int(hinders.sum()), len(m))
+            self._overhead = (key, text)
+        if m is None:
+            self.relief.request()
+        return self._overhead[1]
 
     def line(self, name: str) -> str:
         """The line under movement ``name``'s button (``describe``), computed once per movement
@@ -149,6 +199,7 @@ class DemoView:
             )
             self.h_switch.on_update(self._switch_cb)
             self.h_figures = gui.add_html("", visible=False)
+            self.h_overhead = gui.add_html("", visible=False)
             self.h_preset = gui.add_dropdown(
                 "Body size",
                 ("Custom", *PRESET_BY_LABEL),
@@ -194,7 +245,7 @@ class DemoView:
             with self._guard:
                 set_value(self.h_switch, on)
         self.panel.toggled(self.page, on)
-        for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
+        for h in (self.h_figures, self.h_overhead, self.h_preset, self.h_moves, self.h_buttons):
             h.visible = on
         if on:
             self._draw(self.panel.ctx.state.evaluation())
@@ -220,6 +271,13 @@ class DemoView:
         # this page's alone, and shown only while its demo is on
         figures = demo_figures(ev, self.panel.ctx.catalogue, self.panel.figures())
         self.h_figures.content = self.panel.hide_css + DEMO_LAYOUT_CSS + figures
+        self.draw_overhead()
+
+    def draw_overhead(self) -> None:
+        """The sentence on overhead work (sent only when it changes: the picture is large)."""
+        text = self.panel.overhead_html()
+        if self.h_overhead.content != text:
+            self.h_overhead.content = text
 
     def close(self) -> None:
         if self in self.panel.views:
@@ -246,6 +304,17 @@ def wearer_figures(
     kpa = {c: float(max(doc["cuffs"][c]["pressure_kpa"])) for c in ("upper_arm", "forearm")}
     cuff = max(kpa, key=lambda c: kpa[c])
     return WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
+
+
+def overhead_relief_pct(design: Design, cuff_set: cuffs.Cuffs) -> float | None:
+    """The shoulder's relief with the springs alone over the task library's overhead tasks
+    (OVERHEAD_TASKS, equal time shares) at the equilibrium (app.wearer.tasks.task_relief: the
+    relief of the time-weighted mean effort), %; None: no effort is needed."""
+    postures = [p for name in OVERHEAD_TASKS for p in tasks.TASKS[name].postures]
+    share = 1.0 / len(postures)
+    postures = [dataclasses.replace(p, share=share) for p in postures]
+    summary = tasks.task_relief(design, postures, cuff_set=cuff_set)
+    return summary["shoulder"]["relief_springs_only_pct"]
 
 
 def describe(design: Design, dtheta_rad: np.ndarray) -> str:

@@ -4,6 +4,10 @@ The cloud is a view setting of each page: every page has its own switch, point c
 colouring and bench switch (``WorkspaceView``, in the page's own GUI inside the shared tab) and
 its cloud is drawn in that page's scene alone, so one person's cloud never covers the mannequin
 for another. The samples are shared: one per design, point count and bench switch.
+
+Coloured by shoulder relief (RELIEF_COLOURING), the cloud is the relief map's sample instead
+(app/ui/panels/relief.py: a background job per design, shared by the pages): helps / about the
+same / gets in the way, and nothing while the current design's map is being worked out.
 """
 
 from __future__ import annotations
@@ -14,7 +18,9 @@ import viser
 from app.design.actuators import motor_use
 from app.design.design import Design
 from app.studies import workspace as ws
+from app.ui.panels.relief import ReliefMaps
 from app.ui.readouts.common import NMM_PER_NM
+from app.ui.readouts.relief import relief_error, relief_legend, relief_rgb, relief_waiting
 from app.ui.readouts.workspace import workspace_legend
 from app.ui.scene import ramp_colors
 from app.ui.state import AppContext, Page, Update
@@ -45,7 +51,9 @@ WORKSPACE_COLOURINGS = {
 }
 
 
+RELIEF_COLOURING = "Shoulder relief, device worn"
 POINT_SIZE_M = 0.004
+RELIEF_POINT_SIZE_M = 0.009  # the relief map has fewer, larger dots
 
 
 class WorkspacePanel:
@@ -55,9 +63,20 @@ class WorkspacePanel:
         self.ctx = ctx
         self.box = ctx.gui.add_folder(None)
         self._samples: dict[tuple[Design, int, bool], ws.Workspace] = {}
+        with self.box:
+            self.relief = ReliefMaps(ctx)
+        self.views: list[WorkspaceView] = []
+        self.relief.on_ready(self._relief_ready)
 
     def attach(self, page: Page) -> WorkspaceView:
-        return WorkspaceView(self, page)
+        view = WorkspaceView(self, page)
+        self.views.append(view)
+        return view
+
+    def _relief_ready(self) -> None:
+        for view in self.views:
+            if view.h_show.value and view.h_colour.value == RELIEF_COLOURING:
+                view.refresh()
 
     def sample(self, n: int, bench: bool) -> ws.Workspace:
         """The cloud of ``n`` poses for the current design (shared by the pages; kept for the
@@ -77,7 +96,7 @@ class WorkspacePanel:
         pass  # each page's WorkspaceView redraws its own cloud
 
     def close(self) -> None:
-        pass
+        self.relief.close()
 
 
 class WorkspaceView:
@@ -87,6 +106,8 @@ class WorkspaceView:
         self.panel = panel
         self.page = page
         self.cloud: viser.PointCloudHandle | None = None
+        self.relief_cloud: viser.PointCloudHandle | None = None
+        self._relief_shown: Design | None = None  # the design of the relief map last shown
         gui = page.gui
         with panel.box:
             self.h_show = gui.add_checkbox("Show workspace (Fig. 9)", initial_value=False)
@@ -95,7 +116,7 @@ class WorkspaceView:
             )
             self.h_colour = gui.add_dropdown(
                 "Colour by",
-                tuple(WORKSPACE_COLOURINGS),
+                (*WORKSPACE_COLOURINGS, RELIEF_COLOURING),
                 initial_value="Arm weight carried by springs",
             )
             self.h_bench = gui.add_checkbox(
@@ -121,10 +142,15 @@ class WorkspaceView:
     def refresh(self) -> None:
         """Sample, colour and send this page's cloud for the current design (under the lock)."""
         ctx = self.panel.ctx
+        relief = self.h_colour.value == RELIEF_COLOURING
+        for cloud, wanted in ((self.cloud, not relief), (self.relief_cloud, relief)):
+            if cloud is not None and cloud.visible and not (self.h_show.value and wanted):
+                cloud.visible = False
         if not self.h_show.value:
-            if self.cloud is not None and self.cloud.visible:
-                self.cloud.visible = False
             self.h_legend.content = ""
+            return
+        if relief:
+            self._draw_relief()
             return
         design = ctx.state.design
         bench = bool(self.h_bench.value)
@@ -154,5 +180,39 @@ class WorkspaceView:
             name, unit, meaning, len(values), lo, hi, int((~ok).sum()) if bench else None
         )
 
+    def _draw_relief(self) -> None:
+        """The relief map of the current design, or none while it is worked out (its job
+        started here; the panel redraws this page when it is stored)."""
+        maps = self.panel.relief
+        m = maps.current()
+        if m is None:
+            if self.relief_cloud is not None and self.relief_cloud.visible:
+                self.relief_cloud.visible = False
+            error = maps.error()
+            if error is not None:
+                self.h_legend.content = relief_error(error)
+                return
+            stale = self._relief_shown is not None
+            self.h_legend.content = relief_waiting(stale)
+            maps.request()
+            return
+        pts = self.panel.ctx.scene.to_world(m.Q_m).astype(np.float32)
+        colors = relief_rgb(m.classes)
+        if self.relief_cloud is None:
+            self.relief_cloud = self.page.scene.add_point_cloud(
+                "/relief_map",
+                points=pts,
+                colors=colors,
+                point_size=RELIEF_POINT_SIZE_M,
+                point_shape="circle",
+            )
+        else:
+            self.relief_cloud.points = pts
+            self.relief_cloud.colors = colors
+            self.relief_cloud.visible = True
+        self._relief_shown = m.design
+        self.h_legend.content = relief_legend(m.counts(), len(m))
+
     def close(self) -> None:
-        pass
+        if self in self.panel.views:
+            self.panel.views.remove(self)
