@@ -24,6 +24,12 @@ def register(sub) -> argparse.ArgumentParser:
     )
     sp.add_argument("--workspace", action="store_true", help="show the workspace cloud")
     sp.add_argument(
+        "--relief",
+        action="store_true",
+        help="show the workspace cloud coloured by shoulder relief (opens that tab; waits for "
+        "its map)",
+    )
+    sp.add_argument(
         "--tab", metavar="NAME", help="panel tab to open (default Pose; Movements with --time)"
     )
     sp.add_argument("--time", type=float, metavar="S", help="Mov 3 at this time, s (0..5)")
@@ -92,6 +98,8 @@ def _tab(args: argparse.Namespace) -> str:
         return "Design study"
     if args.optimise:
         return "Design tools"
+    if args.relief:
+        return "Workspace"
     if (args.time, args.duration, args.profile) != (None,) * 3:
         return "Movements"
     return "Pose"
@@ -107,6 +115,7 @@ def run(args: argparse.Namespace) -> None:
         dtheta_deg=args.dtheta,
         view=args.view,
         workspace=args.workspace,
+        relief=args.relief,
         tab=_tab(args),
         movement_time_s=args.time,
         movement_duration_s=args.duration,

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -196,6 +195,14 @@ def wait_demo(page: Page, timeout_s: float = 30.0) -> None:
     page.wait_for_selector('[data-testid="demo-figures"]', state="visible", timeout=timeout_s * 1e3)
 
 
+def wait_relief(app, page: Page, selector: str, timeout_s: float = 60.0) -> None:
+    """Wait for the shoulder relief map's job (app/ui/panels/relief.py) and for ``selector``
+    (its legend, or demo mode's sentence) to show it (``data-state="ready"``)."""
+    app.workspace.relief.wait(timeout_s)
+    page.wait_for_selector(f'{selector}[data-state="ready"]', state="attached",
+                           timeout=timeout_s * 1e3)  # fmt: skip
+
+
 def revision(page: Page) -> int:
     """The app's state revision, as the page shows it."""
     return int(page.get_attribute('[data-testid="status"]', "data-revision") or -1)
@@ -302,6 +309,7 @@ class Shot:
     dtheta_deg: Sequence[float] | None = None
     view: str | None = None  # None: the app's default camera
     workspace: bool = False
+    relief: bool = False  # the workspace cloud coloured by shoulder relief, its map worked out
     tab: str = "Pose"
     movement_time_s: float | None = None
     movement_duration_s: float | None = None  # Mov 1-3 re-timed (the app's Duration slider)
@@ -319,6 +327,7 @@ class Shot:
 def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Path:
     """Start the app, show ``shot``, write the PNG to ``out``, stop everything."""
     from app.ui.handles import set_value
+    from app.ui.panels.workspace import RELIEF_COLOURING
     from app.ui.panels.workspace import WorkspaceView as ws_view
     from app.ui.server import serve
 
@@ -333,7 +342,9 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
         raise ScreenshotError(
             f"--view {shot.view!r} is unknown: expected one of {', '.join(VIEWS)}"
         )
-    _timing_labels(shot)  # refuse a bad --duration / --profile before starting anything
+    from app.ui.screenshot_steps import timing_labels
+
+    timing_labels(shot)  # refuse a bad --duration / --profile before starting anything
     require_chromium()
     out.parent.mkdir(parents=True, exist_ok=True)
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the URL is not for users
@@ -349,12 +360,17 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
             url = f"http://127.0.0.1:{server.get_port()}/" + ("?demo=1" if shot.demo else "")
             try:
                 page = open_app(browser, url, shot.width, shot.height, timeout_s)
-                if shot.workspace:  # the cloud is the page's own
+                if shot.workspace or shot.relief:  # the cloud is the page's own
                     set_value(app.page().part(ws_view).h_show, True)
+                if shot.relief:  # its map's job starts here: the picture waits for it
+                    set_value(app.page().part(ws_view).h_colour, RELIEF_COLOURING)
                 if shot.demo:
                     wait_demo(page, timeout_s)
+                    wait_relief(app, page, '[data-testid="demo-overhead"]', timeout_s)
                 else:
                     show_tab(page, shot.tab)
+                    if shot.relief:  # the legend is in the DOM once its tab is open
+                        wait_relief(app, page, '[data-testid="relief-legend"]', timeout_s)
                     _scroll_to_focus(page, shot)
                 out.write_bytes(settled_screenshot(page))
             except PlaywrightTimeout as exc:
@@ -369,6 +385,8 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
 
 def apply_shot(app, shot: Shot) -> None:
     """Set the app's controls from Python, as a browser change would (callbacks fire)."""
+    from app.ui.screenshot_steps import run_optimiser, run_study_part, set_timing
+
     if shot.compare:  # the design as given is A; the settings below make B
         app.apply(lambda s: s.with_a(True))
     fields = {**app.springs.h_fields, **app.body.h_fields, **app.device.h_fields}
@@ -390,7 +408,7 @@ def apply_shot(app, shot: Shot) -> None:
         for h, v in reversed(pairs):
             h.value = float(v)
     if shot.movement_duration_s is not None or shot.movement_profile is not None:
-        _set_timing(app, shot)
+        set_timing(app, shot)
     if shot.movement_time_s is not None:
         t_end = float(app.player.movement.t_s[-1])
         if not 0.0 <= shot.movement_time_s <= t_end:
@@ -398,70 +416,6 @@ def apply_shot(app, shot: Shot) -> None:
                 f"--time {shot.movement_time_s:g} s is outside the movement, 0..{t_end:g} s"
             )
         app.player.h_time.value = float(shot.movement_time_s)
-
-
-STUDY_PARTS = ("map", "pareto", "population")
-
-
-def run_study_part(app, part: str, timeout_s: float = 120.0) -> None:
-    """Run the Design study tab's grid study ("map", its default keys), its random sample
-    ("pareto") or its population check ("population") and wait for it; a refusal or an error
-    is a ScreenshotError."""
-    if part not in STUDY_PARTS:
-        raise ScreenshotError(
-            f"--study {part!r} is unknown: expected one of {', '.join(STUDY_PARTS)}"
-        )
-    p = app.study
-    start, msg = {
-        "map": (p.start, p.h_run_msg),
-        "pareto": (p.start_sample, p.h_sample_msg),
-        "population": (p.start_population, p.h_pop_msg),
-    }[part]
-    start()
-    p.wait(timeout_s)
-    if "exo-err" in msg.content:
-        text = re.sub(r"<[^>]+>", "", msg.content.split("</style>")[-1]).strip()
-        raise ScreenshotError(f"--study {part}: {text}")
-
-
-def run_optimiser(app, timeout_s: float = 300.0) -> None:
-    """Press the Design tools tab's "Optimise springs", wait for it and apply its result (as
-    "Apply optimised springs" does); a refusal or an error is a ScreenshotError."""
-    t = app.tools
-    t.start()
-    t.wait(timeout_s)
-    if t.result is None:
-        text = re.sub(r"<[^>]+>", "", t.h_result.content).strip()
-        raise ScreenshotError(f"--optimise: {text or 'the optimiser gave no result'}")
-    t.apply()
-
-
-def _timing_labels(shot: Shot) -> tuple[float | None, str | None]:
-    """The Movements tab's Duration value and Speed profile label for ``shot``, checked."""
-    from app.studies.movements import PROFILES
-    from app.ui.panels.movements import DURATION_RANGE_S, PROFILE_LABELS
-
-    d, label = shot.movement_duration_s, None
-    if d is not None:
-        lo, hi = DURATION_RANGE_S
-        if not lo <= d <= hi:
-            raise ScreenshotError(f"--duration {d:g} s is outside the app's {lo:g}..{hi:g} s")
-    if shot.movement_profile is not None:
-        if shot.movement_profile not in PROFILES:
-            raise ScreenshotError(
-                f"--profile {shot.movement_profile!r} is unknown: expected {', '.join(PROFILES)}"
-            )
-        label = next(k for k, v in PROFILE_LABELS.items() if v == shot.movement_profile)
-    return d, label
-
-
-def _set_timing(app, shot: Shot) -> None:
-    """Mov 1-3's duration and speed profile, through the Movements tab's own controls."""
-    duration, label = _timing_labels(shot)
-    if duration is not None:
-        app.player.h_duration.value = float(duration)
-    if label is not None:
-        app.player.h_profile.value = label
 
 
 def _scroll_to_focus(page: Page, shot: Shot) -> None:

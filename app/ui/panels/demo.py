@@ -46,7 +46,7 @@ from app.ui.readouts.demo import (
     movement_words,
     movements_title,
 )
-from app.ui.readouts.relief import hinder_picture, overhead_sentence
+from app.ui.readouts.relief import hinder_picture, hinder_where, overhead_sentence
 from app.ui.state import AppContext, Guard, Page, Update
 from app.wearer import Poses, anatomy, cuffs, tasks, wearer_report
 
@@ -160,7 +160,9 @@ class DemoPanel:
                 hinders = m.classes == "hinders"
                 s_m = forward(d, theta_rad(d, np.zeros((1, 6)))).S[0]
                 picture = hinder_picture(m.Q_m, hinders, s_m)
-                text = overhead_sentence(pct, picture, int(hinders.sum()), len(m))
+                a = anatomy.angles(d, m.dtheta_rad)
+                where = hinder_where(a.humeral_elevation_deg, a.elbow_flexion_deg, hinders)
+                text = overhead_sentence(pct, picture, int(hinders.sum()), len(m), where)
             self._overhead = (key, text)
         if m is None:
             self.relief.request()

@@ -118,15 +118,18 @@ def _view(points_mm: np.ndarray, red: np.ndarray, s_mm: np.ndarray, axis: int, l
             f'<rect x="{sx - 30 * scale:.1f}" y="{sy - 30 * scale:.1f}" '
             f'width="{420 * scale:.1f}" height="{480 * scale:.1f}" rx="{40 * scale:.1f}"'
         )
+    cue = "forward →" if body == "side" else "your left →"
     return (
         f'<rect x="{left:.0f}" y="0" width="{PIC_W:.0f}" height="{PIC_H:.0f}" fill="#fbfbfb" '
         f'stroke="#ced4da"/><text x="{left + 4:.0f}" y="10" font-size="9">{title}</text>'
-        f'{trunk} fill="#e9ecef" stroke="#adb5bd"/><circle cx="{hx:.1f}" cy="{hy:.1f}" '
-        f'r="{head_r:.1f}" fill="#e9ecef" stroke="#adb5bd"/>'
+        f'<text x="{left + PIC_W - 4:.0f}" y="{PIC_H - 4:.0f}" font-size="8" fill="#868e96" '
+        f'text-anchor="end">{cue}</text>'
         f'<path d="{path(points_mm[~red])}" stroke="#ced4da" stroke-width="2.2" '
         'stroke-linecap="round"/>'
         f'<path data-testid="hinder-points" d="{path(points_mm[red])}" stroke="#e03131" '
         'stroke-width="2.6" stroke-linecap="round"/>'
+        f'{trunk} fill="none" stroke="#495057" stroke-width="1.2"/><circle cx="{hx:.1f}" '
+        f'cy="{hy:.1f}" r="{head_r:.1f}" fill="none" stroke="#495057" stroke-width="1.2"/>'
         f'<circle cx="{sx:.1f}" cy="{sy:.1f}" r="3.5" fill="#1c7ed6"/>'
     )
 
@@ -150,8 +153,52 @@ def hinder_picture(q_m: np.ndarray, hinders: np.ndarray, s_m: np.ndarray) -> str
     )
 
 
+ELEVATION_BANDS = (
+    (0, 30, "the arm low, below 30°"),
+    (30, 60, "the arm raised 30-60°"),
+    (60, 90, "the arm raised 60-90°"),
+    (90, 181, "the arm above shoulder height"),
+)
+ELBOW_BANDS = (
+    (0, 40, "the elbow nearly straight"),
+    (40, 80, "the elbow bent 40-80°"),
+    (80, 181, "the elbow bent past 80°"),
+)
+MIN_BAND_POSES = 20  # a band with fewer poses is not named
+
+
+def _worst_band(values: np.ndarray, hinders: np.ndarray, bands) -> tuple[str, float] | None:
+    best = None
+    for lo, hi, words in bands:
+        k = (values >= lo) & (values < hi)
+        if k.sum() >= MIN_BAND_POSES:
+            share = float(hinders[k].mean())
+            if best is None or share > best[1]:
+                best = (words, share)
+    return best
+
+
+def hinder_where(elevation_deg: np.ndarray, elbow_deg: np.ndarray, hinders: np.ndarray) -> str:
+    """One line on where the device gets in the way most often: the band of the arm's
+    elevation and the band of the elbow's flexion (deg, (N,) each) with the highest share of
+    poses where it does (``hinders`` (N,) bool), each share in %; bands of fewer than
+    MIN_BAND_POSES poses are not named."""
+    h = np.asarray(hinders, dtype=bool)
+    parts = []
+    for values, bands in ((elevation_deg, ELEVATION_BANDS), (elbow_deg, ELBOW_BANDS)):
+        found = _worst_band(np.asarray(values), h, bands)
+        if found is not None and found[1] > 0:
+            parts.append(f"{found[0]} ({100 * found[1]:.0f}% of those poses)")
+    if not parts:
+        return ""
+    return (
+        '<div data-testid="hinder-where" style="font-size:0.85em;margin:1px 0 3px 0">Most often '
+        f"with {' and with '.join(parts)}.</div>"
+    )
+
+
 def overhead_sentence(overhead_pct: float | None, picture: str | None, n_hinders: int = 0,
-                      n: int = 0) -> str:  # fmt: skip
+                      n: int = 0, where: str = "") -> str:  # fmt: skip
     """Demo mode's sentence: the shoulder relief over overhead work (% with the springs alone;
     None: no effort is needed) and, once the map is known, the picture of the poses where the
     device gets in the way (``picture``; None: still being worked out)
@@ -183,5 +230,5 @@ def overhead_sentence(overhead_pct: float | None, picture: str | None, n_hinders
     return (
         f'<div data-testid="demo-overhead" data-state="{state}" data-pct="{shown}" '
         f'style="font-size:0.95em;line-height:1.2;margin:4px 0">{head}{tail}'
-        f"{picture or ''}</div>"
+        f"{picture or ''}{where}</div>"
     )
