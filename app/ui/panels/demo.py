@@ -15,7 +15,7 @@ read by the page itself: a tiny script in an HTML element (an image's error hand
 viser inserts HTML without running ``<script>``) ticks that page's switch once when the page
 opens.
 
-Under the figures, one sentence on overhead work (the shoulder's relief over the task library's
+Below the movements, one sentence on overhead work (the shoulder's relief over the task library's
 overhead tasks, app.wearer.tasks, springs alone) with a picture of the poses where the device
 gets in the way (the shoulder relief map, app/ui/panels/relief.py, worked out in the background):
 the sentence is shared by the pages and made once per design.
@@ -201,7 +201,6 @@ class DemoView:
             )
             self.h_switch.on_update(self._switch_cb)
             self.h_figures = gui.add_html("", visible=False)
-            self.h_overhead = gui.add_html("", visible=False)
             self.h_preset = gui.add_dropdown(
                 "Body size",
                 ("Custom", *PRESET_BY_LABEL),
@@ -213,6 +212,8 @@ class DemoView:
             self._buttons: dict[str, viser.GuiButtonHandle] = {}
             self._lines: dict[str, viser.GuiHtmlHandle] = {}
             self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
+            # below the movements: the controls above stay within a small window unscrolled
+            self.h_overhead = gui.add_html("", visible=False)
         self.add_buttons()
 
     @property
