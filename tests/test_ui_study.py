@@ -178,8 +178,7 @@ def test_population_histogram_and_share_in_words(app):
 
 
 def test_screenshot_runs_a_study_part_or_says_why_not(app):
-    from app.ui.screenshot import ScreenshotError
-    from app.ui.screenshot_steps import run_study_part
+    from app.ui.screenshot import ScreenshotError, run_study_part
 
     run_study_part(app, "map")
     assert app.study.result is not None and "data-kind='heatmap'" in app.study.h_map.content

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +25,7 @@ import numpy as np
 
 from app.core.errors import ExoProtoError
 from app.design.design import Design
+from app.ui.page_scripts import CANVAS_DRAWN_JS, CLOSE_SOFTWARE_NOTICE_JS, SMALL_SCENE_JS
 
 if TYPE_CHECKING:  # playwright is optional at run time
     from playwright.sync_api import Browser, Page
@@ -45,56 +47,6 @@ CHROMIUM_ARGS = (
     "--force-color-profile=srgb",
 )
 READY_SELECTOR = 'body:has([data-testid="page-ready"]) [data-testid="status"][data-ready="1"]'
-
-# Installed before the page's own scripts: closes viser's "Software WebGL rendering detected"
-# notice as soon as it is inserted (it appears a few seconds after load, at an unknown time).
-CLOSE_SOFTWARE_NOTICE_JS = """
-(() => {
-  const close = () => {
-    for (const n of document.querySelectorAll('.mantine-Notification-root')) {
-      if (!n.dataset.exoClosed && n.textContent.includes('Software WebGL')) {
-        n.dataset.exoClosed = '1';
-        const b = n.querySelector('button');
-        if (b) b.click();
-      }
-    }
-  };
-  new MutationObserver(close).observe(document, {childList: true, subtree: true});
-})();
-"""
-
-# Shrinks the 3D view to a few pixels (tests of the panel's numbers). Hiding the canvas instead
-# is worse: frames that are never shown are not paced, and Chromium then spends seconds flushing
-# them when the page closes.
-SMALL_SCENE_JS = """
-document.addEventListener('DOMContentLoaded', () => {
-  const s = document.createElement('style');
-  s.textContent =
-    'div:has(> canvas[data-engine]) { width: 48px !important; height: 32px !important; }';
-  document.head.appendChild(s);
-});
-"""
-
-# True once the three.js canvas shows more than a flat background (viser keeps the drawing
-# buffer, so it can be read back through a small 2D canvas).
-CANVAS_DRAWN_JS = """
-() => {
-  const c = document.querySelector('canvas[data-engine]');
-  if (!c || !c.width || !c.height) return false;
-  const t = document.createElement('canvas');
-  t.width = 96; t.height = 64;
-  const g = t.getContext('2d');
-  g.drawImage(c, 0, 0, 96, 64);
-  const d = g.getImageData(0, 0, 96, 64).data;
-  let s = 0, s2 = 0, n = d.length / 4;
-  for (let i = 0; i < d.length; i += 4) {
-    const y = 0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2];
-    s += y; s2 += y * y;
-  }
-  const mean = s / n;
-  return s2 / n - mean * mean > 20.0;
-}
-"""
 
 
 class ScreenshotError(ExoProtoError):
@@ -342,9 +294,7 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
         raise ScreenshotError(
             f"--view {shot.view!r} is unknown: expected one of {', '.join(VIEWS)}"
         )
-    from app.ui.screenshot_steps import timing_labels
-
-    timing_labels(shot)  # refuse a bad --duration / --profile before starting anything
+    _timing_labels(shot)  # refuse a bad --duration / --profile before starting anything
     require_chromium()
     out.parent.mkdir(parents=True, exist_ok=True)
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the URL is not for users
@@ -385,8 +335,6 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
 
 def apply_shot(app, shot: Shot) -> None:
     """Set the app's controls from Python, as a browser change would (callbacks fire)."""
-    from app.ui.screenshot_steps import run_optimiser, run_study_part, set_timing
-
     if shot.compare:  # the design as given is A; the settings below make B
         app.apply(lambda s: s.with_a(True))
     fields = {**app.springs.h_fields, **app.body.h_fields, **app.device.h_fields}
@@ -408,7 +356,7 @@ def apply_shot(app, shot: Shot) -> None:
         for h, v in reversed(pairs):
             h.value = float(v)
     if shot.movement_duration_s is not None or shot.movement_profile is not None:
-        set_timing(app, shot)
+        _set_timing(app, shot)
     if shot.movement_time_s is not None:
         t_end = float(app.player.movement.t_s[-1])
         if not 0.0 <= shot.movement_time_s <= t_end:
@@ -416,6 +364,70 @@ def apply_shot(app, shot: Shot) -> None:
                 f"--time {shot.movement_time_s:g} s is outside the movement, 0..{t_end:g} s"
             )
         app.player.h_time.value = float(shot.movement_time_s)
+
+
+STUDY_PARTS = ("map", "pareto", "population")
+
+
+def run_study_part(app, part: str, timeout_s: float = 120.0) -> None:
+    """Run the Design study tab's grid study ("map", its default keys), its random sample
+    ("pareto") or its population check ("population") and wait for it; a refusal or an error
+    is a ScreenshotError."""
+    if part not in STUDY_PARTS:
+        raise ScreenshotError(
+            f"--study {part!r} is unknown: expected one of {', '.join(STUDY_PARTS)}"
+        )
+    p = app.study
+    start, msg = {
+        "map": (p.start, p.h_run_msg),
+        "pareto": (p.start_sample, p.h_sample_msg),
+        "population": (p.start_population, p.h_pop_msg),
+    }[part]
+    start()
+    p.wait(timeout_s)
+    if "exo-err" in msg.content:
+        text = re.sub(r"<[^>]+>", "", msg.content.split("</style>")[-1]).strip()
+        raise ScreenshotError(f"--study {part}: {text}")
+
+
+def run_optimiser(app, timeout_s: float = 300.0) -> None:
+    """Press the Design tools tab's "Optimise springs", wait for it and apply its result (as
+    "Apply optimised springs" does); a refusal or an error is a ScreenshotError."""
+    t = app.tools
+    t.start()
+    t.wait(timeout_s)
+    if t.result is None:
+        text = re.sub(r"<[^>]+>", "", t.h_result.content).strip()
+        raise ScreenshotError(f"--optimise: {text or 'the optimiser gave no result'}")
+    t.apply()
+
+
+def _timing_labels(shot: Shot) -> tuple[float | None, str | None]:
+    """The Movements tab's Duration value and Speed profile label for ``shot``, checked."""
+    from app.studies.movements import PROFILES
+    from app.ui.panels.movements import DURATION_RANGE_S, PROFILE_LABELS
+
+    d, label = shot.movement_duration_s, None
+    if d is not None:
+        lo, hi = DURATION_RANGE_S
+        if not lo <= d <= hi:
+            raise ScreenshotError(f"--duration {d:g} s is outside the app's {lo:g}..{hi:g} s")
+    if shot.movement_profile is not None:
+        if shot.movement_profile not in PROFILES:
+            raise ScreenshotError(
+                f"--profile {shot.movement_profile!r} is unknown: expected {', '.join(PROFILES)}"
+            )
+        label = next(k for k, v in PROFILE_LABELS.items() if v == shot.movement_profile)
+    return d, label
+
+
+def _set_timing(app, shot: Shot) -> None:
+    """Mov 1-3's duration and speed profile, through the Movements tab's own controls."""
+    duration, label = _timing_labels(shot)
+    if duration is not None:
+        app.player.h_duration.value = float(duration)
+    if label is not None:
+        app.player.h_profile.value = label
 
 
 def _scroll_to_focus(page: Page, shot: Shot) -> None:
