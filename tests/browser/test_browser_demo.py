@@ -15,7 +15,7 @@ from snapshots import check
 
 from app.studies.movements import TABLE3_DEG
 from app.ui.panels.demo import DemoView
-from app.ui.screenshot import open_app, settled_screenshot, wait_demo
+from app.ui.screenshot import open_app, settled_screenshot, wait_demo, wait_relief
 from app.wearer import wearer_report
 
 pytestmark = pytest.mark.browser
@@ -54,6 +54,8 @@ def test_demo_mode_fits_and_shows_the_models_figures(browser, proto, width, heig
     page = open_app(browser, url, width, height)
     try:
         wait_demo(page)
+        # the sentence on overhead work below the movements: its picture once its map is known
+        wait_relief(proto, page, '[data-testid="demo-overhead"]')
         assert proto.page().part(DemoView).on
         layout = page.evaluate(_LAYOUT_JS)
         assert not layout["torques"] and layout["tabs"] == 0  # technical blocks hidden
