@@ -25,7 +25,7 @@ from app.wearer import coupled
 from app.wearer.cuffs import Cuffs
 from app.wearer.moments import relief_pct
 
-POSES = 1000  # the browser's map: about 1.5 s on one core (1.4 ms a pose in batches of 250)
+POSES = 1000  # the browser's map: 2.2 s here when idle, batches of CHUNK (1.4-2 ms a pose)
 CHUNK = 250  # poses per equilibrium call (one progress step each)
 HELPS_PCT = 10.0  # relief at or above this: the device helps here
 HINDERS_PCT = -10.0  # at or below this: it gets in the way here

@@ -312,14 +312,13 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
                 page = open_app(browser, url, shot.width, shot.height, timeout_s)
                 if shot.workspace or shot.relief:  # the cloud is the page's own
                     set_value(app.page().part(ws_view).h_show, True)
-                if shot.relief:  # its map's job starts here: the picture waits for it
-                    set_value(app.page().part(ws_view).h_colour, RELIEF_COLOURING)
                 if shot.demo:
                     wait_demo(page, timeout_s)
                     wait_relief(app, page, '[data-testid="demo-overhead"]', timeout_s)
                 else:
                     show_tab(page, shot.tab)
-                    if shot.relief:  # the legend is in the DOM once its tab is open
+                    if shot.relief:  # its map's job starts here: the picture waits for it
+                        set_value(app.page().part(ws_view).h_colour, RELIEF_COLOURING)
                         wait_relief(app, page, '[data-testid="relief-legend"]', timeout_s)
                     _scroll_to_focus(page, shot)
                 out.write_bytes(settled_screenshot(page))

@@ -53,7 +53,7 @@ def relief_legend(counts: dict[str, int], n: int) -> str:
     data = " ".join(f'data-{k}="{counts[k]}"' for k in CLASSES)
     return (
         f'<div data-testid="relief-legend" data-state="ready" data-n="{n}" {data} '
-        f'style="font-size:0.8em"><b>Shoulder relief</b> (%): {html.escape(READING)}.{rows}'
+        f'style="font-size:0.8em"><b>Shoulder relief</b>: {html.escape(READING)}.{rows}'
         f"Each dot is where the hand is in one of {n} poses a wearer can take (the same "
         "sample every time; the Points and bench settings do not apply).</div>"
     )
