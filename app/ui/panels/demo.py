@@ -99,7 +99,8 @@ class DemoPanel:
         self.views: list[DemoView] = []
         player.on_movements_changed(self._movements_changed)
         self.relief = relief
-        self._overhead: tuple[tuple, str] | None = None  # (design, map shown?) -> sentence
+        self._overhead: tuple[tuple, str] | None = None  # (design, cuffs, map known?) -> text
+        self._overhead_pct_cache: tuple[tuple, tuple[bool, float | None]] | None = None
         if relief is not None:
             relief.on_ready(self._relief_ready)
 
@@ -137,6 +138,18 @@ class DemoPanel:
             if view.on:
                 view.draw_overhead()
 
+    def _overhead_pct(self, d: Design) -> tuple[bool, float | None]:
+        """(reached, % or None) of overhead_relief_pct, once per design and cuffs; not reached:
+        the design's ranges miss an overhead posture."""
+        key = (d, repr(self.cuff_set))
+        if self._overhead_pct_cache is None or self._overhead_pct_cache[0] != key:
+            try:
+                found: tuple[bool, float | None] = (True, overhead_relief_pct(d, self.cuff_set))
+            except ExoProtoError:
+                found = (False, None)
+            self._overhead_pct_cache = (key, found)
+        return self._overhead_pct_cache[1]
+
     def overhead_html(self) -> str:
         """The sentence on overhead work for the current design (cached per design and
         whether its relief map is known yet; the map's job is started here); "" without a map
@@ -145,13 +158,9 @@ class DemoPanel:
             return ""
         d = self.ctx.state.design
         m = self.relief.current()
-        key = (d, m is not None)
+        key = (d, repr(self.cuff_set), m is not None)
         if self._overhead is None or self._overhead[0] != key:
-            try:
-                pct = overhead_relief_pct(d, self.cuff_set)
-                reached = True
-            except ExoProtoError:  # the design's ranges miss an overhead posture
-                pct, reached = None, False
+            reached, pct = self._overhead_pct(d)
             if not reached:
                 text = ""
             elif m is None:
