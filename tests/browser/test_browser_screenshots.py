@@ -1,4 +1,4 @@
-"""Reference screenshots of four key views (issue 5 item 2), compared with a noise tolerance.
+"""Reference screenshots of five key views (issue 5 item 2), compared with a noise tolerance.
 
 Each view is reached the way a user gets there (number boxes, tabs, a checkbox) on a fresh
 server, at a fixed 1280x800 viewport with the app's fixed initial camera, once the page has
@@ -32,6 +32,19 @@ def view_dragged_workspace(exo: ExoPage) -> None:
     exo.page.wait_for_selector('[data-testid="ws-legend"]', state="attached", timeout=30_000)
 
 
+def view_relief_map(exo: ExoPage) -> None:
+    """The cloud coloured by shoulder relief, once its map's job is done (the same sample and
+    colours every run: app.studies.relief_map)."""
+    exo.tab("Workspace")
+    exo.page.get_by_label("Show workspace (Fig. 9)", exact=True).check()
+    exo.page.get_by_label("Colour by", exact=True).click()
+    exo.page.get_by_role("option", name="Shoulder relief, device worn", exact=True).click()
+    # the legend is written once the map's dots were sent
+    exo.page.wait_for_selector(
+        '[data-testid="relief-legend"][data-state="ready"]', state="attached", timeout=120_000
+    )
+
+
 def view_mov3_mid(exo: ExoPage) -> None:
     exo.tab("Movements")
     exo.fill("Time, s", MOV3_TIME_S)
@@ -50,6 +63,7 @@ def view_spring_error(exo: ExoPage) -> None:
 VIEWS = {
     "initial": view_initial,
     "dragged-workspace": view_dragged_workspace,
+    "relief-map": view_relief_map,
     "mov3-mid": view_mov3_mid,
     "spring-error": view_spring_error,
 }
