@@ -106,8 +106,13 @@ def test_demo_picture_and_words():
     assert "the arm low, below 30° (75% of those poses)" in where
     assert "the elbow bent past 80° (75% of those poses)" in where
     assert hinder_where(elev, elbow, np.zeros(45, bool)) == ""
-    s = overhead_sentence(35.59, svg, 2, 3, where)
+    heights = {90: 88.5, 120: 72.4, 150: -164.8}
+    s = overhead_sentence(35.59, heights, svg, 2, 3, where)
     assert 'data-pct="36"' in s and 'data-state="ready"' in s and ">36%<" in s
     assert "relieves the shoulder by" in s and "2 of 3 poses" in s
-    assert "adds to the effort of" in overhead_sentence(-12.4, None)
-    assert 'data-state="working"' in overhead_sentence(-12.4, None)
+    # one mean must not hide a height where the device adds to the effort: each is said
+    assert "88% less effort with the arm raised 90°" in s  # 88.5 rounds half to even
+    assert "72% less effort with the arm raised 120°" in s
+    assert "2.6 times the effort with the arm raised 150°" in s  # 1 + 1.648
+    assert "adds to the effort of" in overhead_sentence(-12.4, {}, None)
+    assert 'data-state="working"' in overhead_sentence(-12.4, {}, None)

@@ -89,6 +89,16 @@ def test_demo_sentence_gives_the_overhead_relief_of_the_wearer_report(app):
     pct = 100 * (1 - springs / alone)
     assert re.search(r'data-pct="(\d+)"', text).group(1) == f"{abs(pct):.0f}"
     assert ("relieves" if pct >= 0 else "adds to the effort of") in text
+    # and each height's own figure, so that the mean cannot hide one the device makes worse
+    for p, a, s in zip(
+        postures,
+        doc["shoulder_moment_nmm"]["unassisted"],
+        doc["shoulder_moment_nmm"]["springs_only"],
+        strict=True,
+    ):
+        own = 100 * (1 - s / a)
+        said = f"{own:.0f}% less effort" if own >= 0 else f"{s / a:.1f} times the effort"
+        assert f"{said} with the arm raised {p.elevation_deg:.0f}°" in text, (own, text)
     m = relief_map(d, N)
     assert f'data-red="{m.counts()["hinders"]}"' in text
     assert f"{m.counts()['hinders']} of {N} poses" in text

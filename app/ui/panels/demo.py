@@ -107,7 +107,7 @@ class DemoPanel:
         player.on_movements_changed(self._movements_changed)
         self.relief = relief
         self._overhead: tuple[tuple, str] | None = None  # (design, cuffs, map known?) -> text
-        self._overhead_pct_cache: tuple[tuple, tuple[bool, float | None]] | None = None
+        self._overhead_pct_cache: tuple[tuple, tuple[bool, tuple | None]] | None = None
         if relief is not None:
             relief.on_ready(self._relief_ready)
 
@@ -201,13 +201,13 @@ class DemoPanel:
             if view.on:
                 view.draw_overhead()
 
-    def _overhead_pct(self, d: Design) -> tuple[bool, float | None]:
-        """(reached, % or None) of overhead_relief_pct, once per design and cuffs; not reached:
-        the design's ranges miss an overhead posture."""
+    def _overhead_pct(self, d: Design) -> tuple[bool, tuple | None]:
+        """(reached, (overall %, {height: %}) or None) of overhead_relief_pct, once per design
+        and cuffs; not reached: the design's ranges miss an overhead posture."""
         key = (d, repr(self.cuff_set))
         if self._overhead_pct_cache is None or self._overhead_pct_cache[0] != key:
             try:
-                found: tuple[bool, float | None] = (True, overhead_relief_pct(d, self.cuff_set))
+                found: tuple[bool, tuple | None] = (True, overhead_relief_pct(d, self.cuff_set))
             except ExoProtoError:
                 found = (False, None)
             self._overhead_pct_cache = (key, found)
@@ -223,18 +223,18 @@ class DemoPanel:
         m = self.relief.current()
         key = (d, repr(self.cuff_set), m is not None)
         if self._overhead is None or self._overhead[0] != key:
-            reached, pct = self._overhead_pct(d)
-            if not reached:
+            reached, found = self._overhead_pct(d)
+            if not reached or found is None:
                 text = ""
             elif m is None:
-                text = overhead_sentence(pct, None)
+                text = overhead_sentence(*found, None)
             else:
                 hinders = m.classes == "hinders"
                 s_m = forward(d, theta_rad(d, np.zeros((1, 6)))).S[0]
                 picture = hinder_picture(m.Q_m, hinders, s_m)
                 a = anatomy.angles(d, m.dtheta_rad)
                 where = hinder_where(a.humeral_elevation_deg, a.elbow_flexion_deg, hinders)
-                text = overhead_sentence(pct, picture, int(hinders.sum()), len(m), where)
+                text = overhead_sentence(*found, picture, int(hinders.sum()), len(m), where)
             self._overhead = (key, text)
         if m is None:
             self.relief.request()
@@ -383,15 +383,25 @@ def wearer_figures(
     return WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
 
 
-def overhead_relief_pct(design: Design, cuff_set: cuffs.Cuffs) -> float | None:
+def overhead_relief_pct(
+    design: Design, cuff_set: cuffs.Cuffs
+) -> tuple[float | None, dict[int, float | None]]:
     """The shoulder's relief with the springs alone over the task library's overhead tasks
-    (OVERHEAD_TASKS, equal time shares) at the equilibrium (app.wearer.tasks.task_relief: the
-    relief of the time-weighted mean effort), %; None: no effort is needed."""
+    (OVERHEAD_TASKS, equal time shares) at the equilibrium (``wearer_report``): (the relief of
+    the mean effort over the three, {arm elevation, deg: that posture's own relief}), %; None:
+    no effort is needed. The heights are given too, since one mean can hide a height where the
+    device adds to the effort."""
     postures = [p for name in OVERHEAD_TASKS for p in tasks.TASKS[name].postures]
-    share = 1.0 / len(postures)
-    postures = [dataclasses.replace(p, share=share) for p in postures]
-    summary = tasks.task_relief(design, postures, cuff_set=cuff_set)
-    return summary["shoulder"]["relief_springs_only_pct"]
+    postures = [dataclasses.replace(p, share=1.0 / len(postures)) for p in postures]
+    doc = wearer_report(design, Poses(design, tasks.posture_increments(design, postures)),
+                        cuff_set=cuff_set)  # fmt: skip
+    alone = np.asarray(doc["shoulder_moment_nmm"]["unassisted"], dtype=float)
+    springs = np.asarray(doc["shoulder_moment_nmm"]["springs_only"], dtype=float)
+    rel = lambda a, s: None if a <= 0 else float(100.0 * (1.0 - s / a))  # noqa: E731
+    heights = {
+        round(p.elevation_deg): rel(a, s) for p, a, s in zip(postures, alone, springs, strict=True)
+    }
+    return rel(alone.mean(), springs.mean()), heights
 
 
 def describe(design: Design, dtheta_rad: np.ndarray) -> str:

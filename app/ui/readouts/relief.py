@@ -11,11 +11,13 @@ import numpy as np
 from app.core.units import MM_PER_M
 from app.studies.relief_map import CLASSES, HELPS_PCT, HINDERS_PCT
 
-# class -> (RGB for the cloud, CSS colour, plain words)
+# class -> (RGB for the cloud, CSS colour, plain words): blue and orange, which readers with
+# the common red-green colour blindness still tell apart (and apart from the grey)
+HINDERS_CSS = "#e8590c"
 RELIEF_CLASSES = {
-    "helps": ((47, 158, 68), "#2f9e44", "the device helps here"),
+    "helps": ((25, 113, 194), "#1971c2", "the device helps here"),
     "same": ((173, 181, 189), "#adb5bd", "about the same"),
-    "hinders": ((224, 49, 49), "#e03131", "it gets in the way here"),
+    "hinders": ((232, 89, 12), HINDERS_CSS, "it gets in the way here"),
 }
 assert tuple(RELIEF_CLASSES) == CLASSES
 READING = (
@@ -126,7 +128,7 @@ def _view(points_mm: np.ndarray, red: np.ndarray, s_mm: np.ndarray, axis: int, l
         f'text-anchor="end">{cue}</text>'
         f'<path d="{path(points_mm[~red])}" stroke="#ced4da" stroke-width="2.2" '
         'stroke-linecap="round"/>'
-        f'<path data-testid="hinder-points" d="{path(points_mm[red])}" stroke="#e03131" '
+        f'<path data-testid="hinder-points" d="{path(points_mm[red])}" stroke="{HINDERS_CSS}" '
         'stroke-width="2.6" stroke-linecap="round"/>'
         f'{trunk} fill="none" stroke="#495057" stroke-width="1.2"/><circle cx="{hx:.1f}" '
         f'cy="{hy:.1f}" r="{head_r:.1f}" fill="none" stroke="#495057" stroke-width="1.2"/>'
@@ -197,10 +199,30 @@ def hinder_where(elevation_deg: np.ndarray, elbow_deg: np.ndarray, hinders: np.n
     )
 
 
-def overhead_sentence(overhead_pct: float | None, picture: str | None, n_hinders: int = 0,
-                      n: int = 0, where: str = "") -> str:  # fmt: skip
+def height_words(heights: dict[int, float | None]) -> str:
+    """Each overhead height's relief in words: "89% with the arm raised 90°", and where the
+    device adds to the effort, how many times the effort alone it makes ("2.6 times the
+    effort with the arm raised 150°", in red)."""
+    parts = []
+    for deg, pct in sorted(heights.items()):
+        if pct is None:
+            parts.append(f"no effort needed with the arm raised {deg}°")
+        elif pct >= 0:
+            parts.append(f"{pct:.0f}% less effort with the arm raised {deg}°")
+        else:
+            parts.append(
+                f'<span style="color:{HINDERS_CSS}">{1.0 - pct / 100.0:.1f} times the effort '
+                f"with the arm raised {deg}°</span>"
+            )
+    return ", ".join(parts)
+
+
+def overhead_sentence(overhead_pct: float | None, heights: dict[int, float | None],
+                      picture: str | None, n_hinders: int = 0, n: int = 0,
+                      where: str = "") -> str:  # fmt: skip
     """Demo mode's sentence: the shoulder relief over overhead work (% with the springs alone;
-    None: no effort is needed) and, once the map is known, the picture of the poses where the
+    None: no effort is needed), each height's own (``heights``: {arm elevation, deg: %}, in
+    words: :func:`height_words`) and, once the map is known, the picture of the poses where the
     device gets in the way (``picture``; None: still being worked out)
     (``data-testid="demo-overhead"``, ``data-pct`` the rounded %, ``data-state``)."""
     if overhead_pct is None:
@@ -209,11 +231,11 @@ def overhead_sentence(overhead_pct: float | None, picture: str | None, n_hinders
     else:
         shown = f"{abs(overhead_pct):.0f}"
         verb = "relieves" if overhead_pct >= 0 else "adds to the effort of"
-        colour = "#2f9e44" if overhead_pct >= 0 else "#e03131"
+        colour = RELIEF_CLASSES["helps"][1] if overhead_pct >= 0 else HINDERS_CSS
         head = (
             f'The device {verb} the shoulder by <span data-testid="demo-overhead-pct" '
             f'style="font-size:1.3em;font-weight:700;color:{colour}">{shown}%</span> when '
-            "working overhead (arm raised 90°, 120° and 150°, springs alone)"
+            f"working overhead (springs alone): {height_words(heights)}"
         )
     if picture is None:
         tail = "; working out the poses where it gets in the way…"
@@ -223,8 +245,9 @@ def overhead_sentence(overhead_pct: float | None, picture: str | None, n_hinders
         state = "ready"
     else:
         tail = (
-            f'; in these poses it gets in the way (<span style="color:#e03131">red</span>: '
-            f"where the hand is, {n_hinders} of {n} poses within the normal range of motion):"
+            f'; in these poses it gets in the way (<span style="color:{HINDERS_CSS}">orange'
+            f"</span>: where the hand is, {n_hinders} of {n} poses within the normal range of "
+            "motion):"
         )
         state = "ready"
     return (
