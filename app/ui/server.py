@@ -20,6 +20,7 @@ from app.design.actuators import load_catalogue
 from app.design.design import Design
 from app.io.report import evaluate_movements
 from app.model.evaluate import Evaluation, evaluate
+from app.ui.history import History
 from app.ui.pages import PageView
 from app.ui.panels.body import BodyPanel
 from app.ui.panels.compare import ComparePanel
@@ -31,6 +32,7 @@ from app.ui.panels.live import LiveReadouts
 from app.ui.panels.load import LoadRings
 from app.ui.panels.movements import Player
 from app.ui.panels.pose import JOINT_LABELS, PosePanel  # noqa: F401 - JOINT_LABELS for tests
+from app.ui.panels.share import LinkPanel, UndoPanel
 from app.ui.panels.springs import SpringsPanel
 from app.ui.panels.study import StudyPanel
 from app.ui.panels.tools import DesignTools
@@ -81,7 +83,7 @@ TABS: tuple[tuple[str, viser.IconName, tuple[Callable[[AppContext], Panel], ...]
     ("Design tools", viser.Icon.ADJUSTMENTS, (DesignTools,)),
     ("Design study", viser.Icon.CHART_GRID_DOTS, (StudyPanel,)),
     ("Compare A/B", viser.Icon.GIT_COMPARE, (ComparePanel,)),
-    ("Files", viser.Icon.FILE, (FilesPanel,)),
+    ("Files", viser.Icon.FILE, (FilesPanel, LinkPanel)),
 )
 
 
@@ -94,16 +96,18 @@ class PrototypeApp:
         self.catalogue = load_catalogue()
         self.lock = threading.RLock()
         self._state = PrototypeState(design=design)
+        self.history = History()  # undo and redo, one for the server (every page)
         self._paper_cache: tuple[Design, dict[str, Evaluation]] | None = None
         self.last_update_ms = 0.0
         self.pages: dict[int, PageView] = {}  # client id -> its view
         self._theme(self.gui, "large")
         self.scene = Scene(server)
         self.gui.add_markdown("**ExoProto** · Bilancia & Berselli (2021) exoskeleton, right arm")
+        self.undo = UndoPanel(self, self.history)
         self.live = LiveReadouts(self)
         self.hand = HandGizmo(self)
         h_demo = self.gui.add_folder(None)  # filled once the tabs exist (it plays movements)
-        self._blocks: list[Panel] = [self.live, self.hand]  # above the tabs
+        self._blocks: list[Panel] = [self.undo, self.live, self.hand]  # above the tabs
         self.panels: list[Panel] = []
         self.h_tabs = self.gui.add_tab_group()
         for title, icon, makers in TABS:
@@ -252,6 +256,7 @@ class PrototypeApp:
         with self.lock:
             old = self._state
             new = change(old)
+            self.history.note(old, new)
             self._state = new
             if _geometry_key(new) != _geometry_key(old):  # meshes follow the lengths
                 assert new.height_m is not None  # set by PrototypeState.__post_init__
