@@ -10,7 +10,8 @@ one on a button).
 
 The link (app/io/link.py) is shown as text with a "Copy link" button (both plain HTML: the
 browser copies). Each page has its own "Open a link" box; a page opened with ``?design=...`` in
-its address fills its box once, which opens the link: the design and pose in one undoable step.
+its address opens its Files tab and fills its box once (the hook above the tabs), which opens
+the link: the design and pose in one undoable step.
 A link that cannot be read leaves a note on that page and changes nothing.
 """
 
@@ -48,18 +49,26 @@ KEYS_HOOK_HTML = (
     'var t=b(id);if(t){e.preventDefault();t.click();}},true);})()">'
 )
 
-# Fills the page's "Open a link" box once from ?design= in its address (React's own value
-# setter, then an input event, as typing does).
+# A page opened with ?design= in its address: its Files tab opened (where the link's box and
+# note are: viser builds a tab's content only while it is open; its tabs answer a pointer's
+# press, not a click), then its "Open a link" box
+# filled once with the address (React's own value setter, then an input event, as typing does).
+LINK_TAB = "Files"
 OPEN_HOOK_HTML = (
     '<img alt="" style="display:none" src="data:image/gif;base64,AA==" onerror="'
     f"(function(){{var q=new URLSearchParams(location.search).get('{PARAM}');"
     "if(q===null||window.__exoLinkUrl)return;window.__exoLinkUrl=1;var n=0;"
     "var t=setInterval(function(){n++;var l=[].slice.call(document.querySelectorAll('label'))"
     f".find(function(e){{return e.textContent.trim()==='{OPEN_LABEL}';}});"
-    "var i=l&&document.getElementById(l.htmlFor);if(i){clearInterval(t);"
+    "var r=l&&l.closest('.mantine-Flex-root'),i=r&&r.querySelector('input');if(!i){"
+    "var f=[].slice.call(document.querySelectorAll('[role=tab]')).find(function(e){"
+    f"return e.textContent.trim()==='{LINK_TAB}';}});"
+    "if(f&&f.getAttribute('aria-selected')!=='true')['pointerdown','pointerup'].forEach("
+    "function(k){f.dispatchEvent(new PointerEvent(k,{bubbles:true,isPrimary:true}));});}"
+    "else{clearInterval(t);"
     "var s=Object.getOwnPropertyDescriptor(HTMLInputElement.prototype,'value').set;"
     "s.call(i,location.href);i.dispatchEvent(new Event('input',{bubbles:true}));}"
-    'if(n>100)clearInterval(t);},100);})()">'
+    'if(n>150)clearInterval(t);},100);})()">'
 )
 
 # The link as text (its address resolved against the page's own, so the text is the whole
@@ -104,7 +113,7 @@ class UndoPanel:
             "body, design, an applied optimiser result and an opened link; shared by every page",
         )
         self.h_buttons.on_click(self._clicked)
-        gui.add_html(KEYS_HOOK_HTML)
+        gui.add_html(KEYS_HOOK_HTML + OPEN_HOOK_HTML)
 
     def _clicked(self, event: viser.GuiEvent) -> None:
         if event.target.value == UNDO_LABEL:
@@ -181,7 +190,6 @@ class LinkView:
             )
             self.h_open.on_update(self._open_cb)
             self.h_note = page.gui.add_html(error_html(None, "link-note"))
-            page.gui.add_html(OPEN_HOOK_HTML)
 
     def _open_cb(self, _event: viser.GuiEvent) -> None:
         text = self.h_open.value.strip()
