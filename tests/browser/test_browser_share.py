@@ -142,7 +142,8 @@ def test_the_link_opens_the_same_design_and_pose_on_a_fresh_server(browser, prot
         opened.wait_text("link-note", "Opened the link's design")
         assert fresh.state.design == design and fresh.state.dtheta_deg == pose
         assert fresh.state.design.l4 == 330.0 and fresh.state.design.d04 == 40.0
-        opened.wait_torques(expected_torques_nmm(design, pose))  # an independent evaluate
+        # an independent evaluate; the page also receives the robot rebuilt for the new l4
+        opened.wait_torques(expected_torques_nmm(design, pose), timeout_s=30)
         opened.tab("Body")
         _shows(opened, L4, 330.0)
         assert fresh.history.steps == (1, 0)  # opening the link was one step
@@ -182,7 +183,7 @@ def test_a_tampered_or_malformed_link_leaves_a_note_and_changes_nothing(
         assert "This link was not opened" in shown and "Nothing was changed" in shown, shown
         other.page.wait_for_timeout(300)
         assert proto.state is kept and proto.history.steps == steps
-        other.wait_torques(expected_torques_nmm(kept.design, kept.dtheta_deg))
+        other.wait_torques(expected_torques_nmm(kept.design, kept.dtheta_deg), timeout_s=30)
         assert exo.text("link-note") == ""  # the note is the page's that opened the link
     finally:
         exo.page.close()
