@@ -162,7 +162,7 @@ def test_the_link_opens_the_same_design_and_pose_on_a_fresh_server(browser, prot
     ("tamper", "note"),
     [
         (lambda t: t[:12] + ("B" if t[12] == "A" else "A") + t[13:], "check digits do not match"),
-        (lambda t: t[: len(t) // 2], "check digits do not match"),  # cut short
+        (lambda t: t[: len(t) // 2], "This link was not opened"),  # cut short
         (lambda t: "1not*base64", "base64url"),
     ],
     ids=["changed", "cut", "malformed"],
