@@ -14,6 +14,7 @@ from app.io.link import encode, link
 from app.ui.history import History
 from app.ui.panels.share import LinkPanel
 from app.ui.state import PrototypeState
+from app.ui.typed import format_number
 
 
 class Clock:
@@ -150,3 +151,20 @@ def test_a_link_opens_on_another_app_as_one_undoable_step():
         assert "Nothing was changed" in note and app.state is kept
         app.undo.undo()
         assert app.state.design == Design.paper() and app.state.dtheta_deg == (0.0,) * 6
+
+
+def test_an_applied_optimiser_result_is_one_step_to_undo_and_redo():
+    with running_app() as app:
+        before = app.state.design
+        app.tools.start()
+        app.tools.wait(120)
+        result = app.tools.result
+        assert result is not None and result.design != before
+        app.tools.apply()
+        assert app.state.design == result.design and app.history.steps == (1, 0)
+        app.undo.undo()
+        assert app.state.design == before
+        assert app.springs.fields["b4"].h_box.value == format_number(before.b4)
+        app.undo.redo()
+        assert app.state.design == result.design
+        assert app.springs.fields["b4"].h_box.value == format_number(result.design.b4)
