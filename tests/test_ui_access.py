@@ -137,6 +137,17 @@ async def _pages(app: PrototypeApp) -> None:
         await _send(pws, r4, 20.0)
         await bf.until(lambda: follower.revision == rev + 1, 10, "the follower's readout")
         assert app.state.dtheta_deg[4] == 20.0 and follower.values[r4] == 20.0
+
+        # a follower's undo (the shared history's button, what its Ctrl+Z clicks): refused too
+        from app.ui.panels.share import UNDO_LABEL
+
+        rev, refused = app.state.revision, app.access.refused
+        await _send(fws, app.undo.h_buttons._impl.uuid, UNDO_LABEL)
+        await asyncio.sleep(1.0)
+        assert app.state.revision == rev and app.state.dtheta_deg[4] == 20.0
+        assert app.access.refused == refused + 1 and app.history.can_undo
+        await _send(pws, app.undo.h_buttons._impl.uuid, UNDO_LABEL)  # the presenter's: applied
+        await bf.until(lambda: app.state.dtheta_deg[4] == 0.0, 10, "the presenter's undo")
     finally:
         for ws, task in ((pws, ptask), (fws, ftask)):
             await ws.close()
