@@ -198,3 +198,52 @@ def test_demo_mode_shows_one_line_per_movement_and_hides_the_scenes_labels_on_it
         assert sorted(scene.labels) == technical
         demo.h_switch.value = False
         assert scene.labels == {} and app.hidden_labels(page) == []  # the shared ones again
+
+
+# ---- the shoulder muscles' figure (issue 26, item 5: the muscles extra) -----------------------
+def test_the_muscles_figure_is_the_wearer_tabs_chart_share():
+    """Demo's "the shoulder muscles work X% less" against the Wearer tab's route: the JSON
+    document of app.wearer.muscles (per muscle: group, force at full activation, activation
+    per case) summed by app.ui.readouts.muscles.less_pct."""
+    pytest.importorskip("myo_sim", reason="the muscles extra (myo-sim) is not installed")
+    from app.ui.readouts.muscles import less_pct
+    from app.wearer.muscles import muscles, muscles_doc
+
+    x = np.radians(POSE)[None]
+    figs = wearer_figures(PAPER, x, Cuffs(), None, with_muscles=True)
+    doc = muscles_doc(muscles(PAPER, x, Cuffs()))[0]
+    assert figs.muscles_pct is not None
+    # the document rounds activations to 1e-6 (a share of ~0.05: ~1e-3 of a percent at most)
+    assert figs.muscles_pct == pytest.approx(less_pct(doc), abs=1e-3)
+    text = _text(demo_figures(evaluate(PAPER, x), load_catalogue(), figs))
+    said = "less" if figs.muscles_pct >= 0 else "more"
+    assert f"the shoulder muscles work {abs(figs.muscles_pct):.0f}% {said}" in text
+    assert "not a measurement" in text
+    # before the model is loaded the figure says it is being worked out; without the extra,
+    # nothing (it is optional)
+    waiting = wearer_figures(PAPER, x, Cuffs(), None, with_muscles=False)
+    assert waiting.muscles_pct is None and waiting.muscles_note == "working"
+    assert "working out" in _text(demo_figures(evaluate(PAPER, x), load_catalogue(), waiting))
+    plain = WearerFigures(10.0, 5.0, 3.0, "forearm")
+    assert "demo-muscles" not in demo_figures(evaluate(PAPER, x), load_catalogue(), plain)
+
+
+def test_a_demo_page_gets_the_muscles_figure_once_the_model_is_loaded():
+    pytest.importorskip("myo_sim", reason="the muscles extra (myo-sim) is not installed")
+    import time
+
+    from app.ui.panels.demo import DemoView
+
+    with running_app() as app:
+        view = app.open_page().part(DemoView)
+        view.show(True)
+        t0 = time.monotonic()
+        while 'data-testid="demo-muscles" data-pct="' not in view.h_figures.content or (
+            'data-pct=""' in view.h_figures.content
+        ):
+            assert time.monotonic() - t0 < 120, view.h_figures.content
+            time.sleep(0.2)
+        shown = re.search(r'demo-muscles" data-pct="(\d+)%"', view.h_figures.content).group(1)
+        x = np.radians(app.state.dtheta_deg)[None]
+        want = wearer_figures(app.state.design, x, Cuffs(), None, with_muscles=True).muscles_pct
+        assert shown == f"{abs(want):.0f}"

@@ -24,6 +24,7 @@ the sentence is shared by the pages and made once per design.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import threading
 from collections.abc import Callable
 
@@ -52,6 +53,7 @@ from app.ui.state import AppContext, Guard, Page, PrototypeState, Update
 from app.wearer import Poses, anatomy, cuffs, tasks, wearer_report
 
 SWITCH_LABEL = "Demo mode"
+Overhead = tuple[float | None, dict[int, float | None]]  # overhead_relief_pct's (mean, heights)
 OVERHEAD_TASKS = ("overhead_90", "overhead_120", "overhead_150")  # app.wearer.tasks, equal time
 # the figures keep clear of the panel's scrollbar (drawn over the panel's right edge)
 DEMO_LAYOUT_CSS = (
@@ -99,6 +101,7 @@ class DemoPanel:
         self._last: tuple[tuple, WearerFigures] | None = None  # the figures computed last
         self._wanted = threading.Event()  # the worker is asked for the state shown
         self._worker: threading.Thread | None = None
+        self._muscle_loader: threading.Thread | None = None
         self._closed = False
         self._html_memo: tuple[object, WearerFigures, str] | None = None
         self._lines: dict[str, str] = {}  # movement -> its line (from the design it first met)
@@ -107,7 +110,7 @@ class DemoPanel:
         player.on_movements_changed(self._movements_changed)
         self.relief = relief
         self._overhead: tuple[tuple, str] | None = None  # (design, cuffs, map known?) -> text
-        self._overhead_pct_cache: tuple[tuple, tuple[bool, tuple | None]] | None = None
+        self._overhead_pct_cache: tuple[tuple, tuple[bool, Overhead | None]] | None = None
         if relief is not None:
             relief.on_ready(self._relief_ready)
 
@@ -127,11 +130,13 @@ class DemoPanel:
         pass  # each page's DemoView draws its own figures
 
     def _key(self, s: PrototypeState) -> tuple:
-        """What the figures depend on: the movement being played, else the pose shown."""
+        """What the figures depend on: the movement being played, else the pose shown (and
+        whether the muscle model is loaded yet)."""
+        ready = muscles_ready()
         if self.player.playing:
             return ("movement", s.design, self.player.name, self.player.duration_s,
-                    self.player.profile)  # fmt: skip
-        return ("pose", s.design, tuple(s.dtheta_deg))
+                    self.player.profile, ready)  # fmt: skip
+        return ("pose", s.design, tuple(s.dtheta_deg), ready)
 
     def figures(self) -> WearerFigures:
         """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs), computed
@@ -144,14 +149,18 @@ class DemoPanel:
             if self._movement_cache is None or self._movement_cache[0] != key:
                 name = self.player.name
                 figs = wearer_figures(
-                    s.design, self.player.movement.dtheta_rad, self.cuff_set, name
+                    s.design, self.player.movement.dtheta_rad, self.cuff_set, name, key[-1]
                 )
                 self._movement_cache = (key, figs)
+                if figs_need_model(figs):
+                    self._load_muscles()
             figs = self._movement_cache[1]
         else:
             if self._pose_cache is None or self._pose_cache[0] != key:
                 x = np.radians(s.dtheta_deg)[None]
-                self._pose_cache = (key, wearer_figures(s.design, x, self.cuff_set))
+                self._pose_cache = (key, wearer_figures(s.design, x, self.cuff_set, None, key[-1]))
+            if figs_need_model(self._pose_cache[1]):
+                self._load_muscles()
             figs = self._pose_cache[1]
         self._last = (key, figs)
         return figs
@@ -169,6 +178,27 @@ class DemoPanel:
                 self._worker.start()
             self._wanted.set()
         return self._last[1]
+
+    def _load_muscles(self) -> None:
+        """Load the muscle model once, off the update path (a few seconds), then ask the
+        worker for figures with the muscles in."""
+        if self._muscle_loader is not None:
+            return
+
+        def load() -> None:
+            from app.wearer.muscles import model
+
+            try:
+                model.load()
+            except ExoProtoError:
+                return  # the figure stays out; the Wearer tab says why
+            self._wanted.set()
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._work, daemon=True, name="exo-demo")
+                self._worker.start()
+
+        self._muscle_loader = threading.Thread(target=load, daemon=True, name="exo-muscles")
+        self._muscle_loader.start()
 
     def figures_html(self, ev, wearer: WearerFigures) -> str:
         """``demo_figures`` of ``ev`` and ``wearer``, made once for every page it is drawn on
@@ -201,13 +231,13 @@ class DemoPanel:
             if view.on:
                 view.draw_overhead()
 
-    def _overhead_pct(self, d: Design) -> tuple[bool, tuple | None]:
+    def _overhead_pct(self, d: Design) -> tuple[bool, Overhead | None]:
         """(reached, (overall %, {height: %}) or None) of overhead_relief_pct, once per design
         and cuffs; not reached: the design's ranges miss an overhead posture."""
         key = (d, repr(self.cuff_set))
         if self._overhead_pct_cache is None or self._overhead_pct_cache[0] != key:
             try:
-                found: tuple[bool, tuple | None] = (True, overhead_relief_pct(d, self.cuff_set))
+                found: tuple[bool, Overhead | None] = (True, overhead_relief_pct(d, self.cuff_set))
             except ExoProtoError:
                 found = (False, None)
             self._overhead_pct_cache = (key, found)
@@ -227,14 +257,16 @@ class DemoPanel:
             if not reached or found is None:
                 text = ""
             elif m is None:
-                text = overhead_sentence(*found, None)
+                text = overhead_sentence(found[0], found[1], None)
             else:
                 hinders = m.classes == "hinders"
                 s_m = forward(d, theta_rad(d, np.zeros((1, 6)))).S[0]
                 picture = hinder_picture(m.Q_m, hinders, s_m)
                 a = anatomy.angles(d, m.dtheta_rad)
                 where = hinder_where(a.humeral_elevation_deg, a.elbow_flexion_deg, hinders)
-                text = overhead_sentence(*found, picture, int(hinders.sum()), len(m), where)
+                text = overhead_sentence(
+                    found[0], found[1], picture, int(hinders.sum()), len(m), where
+                )
             self._overhead = (key, text)
         if m is None:
             self.relief.request()
@@ -365,8 +397,30 @@ def _pct(value: float) -> float | None:
     return None if value != value else float(value)  # NaN: no effort is needed
 
 
+def muscles_ready() -> bool:
+    """Whether the muscle model is installed and loaded in this process."""
+    from app.wearer.muscles import model
+
+    return _installed() and model.loaded()
+
+
+@functools.cache
+def _installed() -> bool:
+    from app.wearer.muscles import model
+
+    return model.available()
+
+
+def figs_need_model(figs: WearerFigures) -> bool:
+    return figs.muscles_note == "working"
+
+
 def wearer_figures(
-    design: Design, dtheta_rad: np.ndarray, cuff_set: cuffs.Cuffs, movement: str | None = None
+    design: Design,
+    dtheta_rad: np.ndarray,
+    cuff_set: cuffs.Cuffs,
+    movement: str | None = None,
+    with_muscles: bool = False,
 ) -> WearerFigures:
     """Demo mode's numbers at poses ``dtheta_rad`` (N, 6) rad, the Wearer tab's reading
     (``wearer_report``: the device at rest against the arm through the elastic cuffs): the
@@ -376,11 +430,39 @@ def wearer_figures(
     x = np.asarray(dtheta_rad)
     if len(x) > ELASTIC_SAMPLES:
         x = x[np.linspace(0, len(x) - 1, ELASTIC_SAMPLES).round().astype(int)]
-    doc = wearer_report(design, Poses(design, x), cuff_set=cuff_set)
+    poses = Poses(design, x)
+    doc = wearer_report(design, poses, cuff_set=cuff_set)
     relief = {p: doc["relief"][f"{p}_springs_only"]["mean_pct"] for p in ("shoulder", "elbow")}
     kpa = {c: float(max(doc["cuffs"][c]["pressure_kpa"])) for c in ("upper_arm", "forearm")}
     cuff = max(kpa, key=lambda c: kpa[c])
-    return WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
+    figs = WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
+    if not _installed():
+        return figs
+    if not with_muscles:
+        return dataclasses.replace(figs, muscles_note="working")
+    return dataclasses.replace(figs, muscles_pct=shoulder_muscles_less_pct(design, poses, cuff_set))
+
+
+def shoulder_muscles_less_pct(design: Design, poses: Poses, cuff_set: cuffs.Cuffs) -> float | None:
+    """How much less the shoulder muscles (deltoid and rotator cuff: the Wearer tab's chart,
+    app.ui.readouts.muscles.SHOULDER) work with the springs alone than with no device, over
+    ``poses`` (the relief of the mean activation weighted by force at full activation), %;
+    None: outside the model's range, no work needed alone, or a pose the muscles cannot hold."""
+    from app.ui.readouts.muscles import SHOULDER
+    from app.wearer.muscles import MUSCLES, muscles
+
+    try:
+        res = muscles(design, poses, cuff_set)  # the equilibria wearer_report kept
+    except ExoProtoError:
+        return None
+    cols = [j for j, (_, g) in enumerate(MUSCLES) if g in SHOULDER]
+    f = res.force[:, cols]
+    cases = ("unassisted", "springs_only")
+    share = {c: (res.activation[c][:, cols] * f).sum(1) / f.sum(1) for c in cases}
+    alone, springs = float(np.mean(share["unassisted"])), float(np.mean(share["springs_only"]))
+    if not (np.isfinite(alone) and np.isfinite(springs)) or alone < 0.005:
+        return None
+    return 100.0 * (1.0 - springs / alone)
 
 
 def overhead_relief_pct(

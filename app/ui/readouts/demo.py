@@ -34,6 +34,11 @@ class WearerFigures:
     cuff_kpa: float
     cuff: str
     movement: str | None = None
+    # how much less the shoulder muscles (deltoid, rotator cuff) work with the springs alone,
+    # % (app.wearer.muscles, a published muscle model; None: not shown, for ``muscles_note``:
+    # "" the model is not installed or needs no work, "working" the model is being loaded)
+    muscles_pct: float | None = None
+    muscles_note: str = ""
 
 
 def movement_words(name: str) -> str:
@@ -135,6 +140,27 @@ def relief_figure(part: str, relief_pct: float | None, where: str) -> str:
     )
 
 
+def muscles_figure(figures: WearerFigures) -> str:
+    """The shoulder question's second figure: the shoulder muscles' work with the springs
+    against without, from a muscle model (``data-testid="demo-muscles"``, ``data-pct``)."""
+    if figures.muscles_pct is None:
+        if figures.muscles_note != "working":
+            return ""
+        body = "the shoulder muscles: working out…"
+        shown = ""
+    else:
+        pct = figures.muscles_pct
+        shown = f"{abs(pct):.0f}%"
+        body = (
+            f"the shoulder muscles work <b>{shown}</b> {'more' if pct < 0 else 'less'} "
+            "(a muscle model, not a measurement)"
+        )
+    return (
+        f'<div data-testid="demo-muscles" data-pct="{shown}" style="font-size:0.8em;'
+        f'line-height:1.15;margin:0 0 2px 0">{body}</div>'
+    )
+
+
 def comfort_figure(cuff_kpa: float, cuff: str, where: str) -> str:
     """The third question: the cuffs' pressure on the skin against the discomfort threshold
     and its source, with a bar (its tick: where discomfort starts) (``data-testid=
@@ -183,6 +209,7 @@ def demo_figures(ev: Evaluation, catalogue: Catalogue, figures: WearerFigures, r
     return (
         f'<div data-testid="demo-figures">'
         f"{relief_figure('shoulder', figures.shoulder_pct, where)}"
+        f"{muscles_figure(figures)}"
         f"{relief_figure('elbow', figures.elbow_pct, where)}"
         f"{comfort_figure(figures.cuff_kpa, figures.cuff, where)}"
         f'<div data-testid="demo-verdict" data-level="{level}" style="font-size:0.8em;'

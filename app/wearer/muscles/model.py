@@ -153,6 +153,12 @@ def available() -> bool:
     return True
 
 
+def loaded() -> bool:
+    """Whether :func:`load` has compiled the model in this process (a readout that must not
+    wait seconds for it, demo mode's, shows its figure once it has)."""
+    return load.cache_info().currsize > 0
+
+
 @contextlib.contextmanager
 def _quiet_stderr():
     """File descriptor 2 sent to /dev/null for the block (MuJoCo prints its warnings there)."""
