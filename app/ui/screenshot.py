@@ -25,6 +25,7 @@ import numpy as np
 
 from app.core.errors import ExoProtoError
 from app.design.design import Design
+from app.ui.page_scripts import CANVAS_DRAWN_JS, CLOSE_SOFTWARE_NOTICE_JS, SMALL_SCENE_JS
 
 if TYPE_CHECKING:  # playwright is optional at run time
     from playwright.sync_api import Browser, Page
@@ -46,56 +47,6 @@ CHROMIUM_ARGS = (
     "--force-color-profile=srgb",
 )
 READY_SELECTOR = 'body:has([data-testid="page-ready"]) [data-testid="status"][data-ready="1"]'
-
-# Installed before the page's own scripts: closes viser's "Software WebGL rendering detected"
-# notice as soon as it is inserted (it appears a few seconds after load, at an unknown time).
-CLOSE_SOFTWARE_NOTICE_JS = """
-(() => {
-  const close = () => {
-    for (const n of document.querySelectorAll('.mantine-Notification-root')) {
-      if (!n.dataset.exoClosed && n.textContent.includes('Software WebGL')) {
-        n.dataset.exoClosed = '1';
-        const b = n.querySelector('button');
-        if (b) b.click();
-      }
-    }
-  };
-  new MutationObserver(close).observe(document, {childList: true, subtree: true});
-})();
-"""
-
-# Shrinks the 3D view to a few pixels (tests of the panel's numbers). Hiding the canvas instead
-# is worse: frames that are never shown are not paced, and Chromium then spends seconds flushing
-# them when the page closes.
-SMALL_SCENE_JS = """
-document.addEventListener('DOMContentLoaded', () => {
-  const s = document.createElement('style');
-  s.textContent =
-    'div:has(> canvas[data-engine]) { width: 48px !important; height: 32px !important; }';
-  document.head.appendChild(s);
-});
-"""
-
-# True once the three.js canvas shows more than a flat background (viser keeps the drawing
-# buffer, so it can be read back through a small 2D canvas).
-CANVAS_DRAWN_JS = """
-() => {
-  const c = document.querySelector('canvas[data-engine]');
-  if (!c || !c.width || !c.height) return false;
-  const t = document.createElement('canvas');
-  t.width = 96; t.height = 64;
-  const g = t.getContext('2d');
-  g.drawImage(c, 0, 0, 96, 64);
-  const d = g.getImageData(0, 0, 96, 64).data;
-  let s = 0, s2 = 0, n = d.length / 4;
-  for (let i = 0; i < d.length; i += 4) {
-    const y = 0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2];
-    s += y; s2 += y * y;
-  }
-  const mean = s / n;
-  return s2 / n - mean * mean > 20.0;
-}
-"""
 
 
 class ScreenshotError(ExoProtoError):
@@ -194,6 +145,14 @@ def wait_canvas_drawn(page: Page, timeout_s: float = 60.0) -> None:
 def wait_demo(page: Page, timeout_s: float = 30.0) -> None:
     """Wait until the page shows demo mode (``?demo=1`` ticks the switch after loading)."""
     page.wait_for_selector('[data-testid="demo-figures"]', state="visible", timeout=timeout_s * 1e3)
+
+
+def wait_relief(app, page: Page, selector: str, timeout_s: float = 60.0) -> None:
+    """Wait for the shoulder relief map's job (app/ui/panels/relief.py) and for ``selector``
+    (its legend, or demo mode's sentence) to show it (``data-state="ready"``)."""
+    app.workspace.relief.wait(timeout_s)
+    page.wait_for_selector(f'{selector}[data-state="ready"]', state="attached",
+                           timeout=timeout_s * 1e3)  # fmt: skip
 
 
 def revision(page: Page) -> int:
@@ -302,6 +261,7 @@ class Shot:
     dtheta_deg: Sequence[float] | None = None
     view: str | None = None  # None: the app's default camera
     workspace: bool = False
+    relief: bool = False  # the workspace cloud coloured by shoulder relief, its map worked out
     tab: str = "Pose"
     movement_time_s: float | None = None
     movement_duration_s: float | None = None  # Mov 1-3 re-timed (the app's Duration slider)
@@ -319,6 +279,7 @@ class Shot:
 def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Path:
     """Start the app, show ``shot``, write the PNG to ``out``, stop everything."""
     from app.ui.handles import set_value
+    from app.ui.panels.workspace import RELIEF_COLOURING
     from app.ui.panels.workspace import WorkspaceView as ws_view
     from app.ui.server import serve
 
@@ -349,12 +310,16 @@ def render(out: Path, design: Design, shot: Shot, timeout_s: float = 60.0) -> Pa
             url = f"http://127.0.0.1:{server.get_port()}/" + ("?demo=1" if shot.demo else "")
             try:
                 page = open_app(browser, url, shot.width, shot.height, timeout_s)
-                if shot.workspace:  # the cloud is the page's own
+                if shot.workspace or shot.relief:  # the cloud is the page's own
                     set_value(app.page().part(ws_view).h_show, True)
                 if shot.demo:
                     wait_demo(page, timeout_s)
+                    wait_relief(app, page, '[data-testid="demo-overhead"]', timeout_s)
                 else:
                     show_tab(page, shot.tab)
+                    if shot.relief:  # its map's job starts here: the picture waits for it
+                        set_value(app.page().part(ws_view).h_colour, RELIEF_COLOURING)
+                        wait_relief(app, page, '[data-testid="relief-legend"]', timeout_s)
                     _scroll_to_focus(page, shot)
                 out.write_bytes(settled_screenshot(page))
             except PlaywrightTimeout as exc:

@@ -20,17 +20,21 @@ from app.design.actuators import load_catalogue
 from app.design.design import Design
 from app.io.report import evaluate_movements
 from app.model.evaluate import Evaluation, evaluate
+from app.ui.access import Access
+from app.ui.access_key import needs_key, new_key, presenter_url
+from app.ui.history import History
 from app.ui.pages import PageView
 from app.ui.panels.body import BodyPanel
 from app.ui.panels.compare import ComparePanel
 from app.ui.panels.demo import DemoPanel, DemoView
 from app.ui.panels.device import DevicePanel
 from app.ui.panels.files import FilesPanel
-from app.ui.panels.hand import HandGizmo
+from app.ui.panels.hand import GIZMO_NAME, HandGizmo
 from app.ui.panels.live import LiveReadouts
 from app.ui.panels.load import LoadRings
 from app.ui.panels.movements import Player
 from app.ui.panels.pose import JOINT_LABELS, PosePanel  # noqa: F401 - JOINT_LABELS for tests
+from app.ui.panels.share import LinkPanel, UndoPanel
 from app.ui.panels.springs import SpringsPanel
 from app.ui.panels.study import StudyPanel
 from app.ui.panels.tools import DesignTools
@@ -81,36 +85,46 @@ TABS: tuple[tuple[str, viser.IconName, tuple[Callable[[AppContext], Panel], ...]
     ("Design tools", viser.Icon.ADJUSTMENTS, (DesignTools,)),
     ("Design study", viser.Icon.CHART_GRID_DOTS, (StudyPanel,)),
     ("Compare A/B", viser.Icon.GIT_COMPARE, (ComparePanel,)),
-    ("Files", viser.Icon.FILE, (FilesPanel,)),
+    ("Files", viser.Icon.FILE, (FilesPanel, LinkPanel)),
 )
 
 
 class PrototypeApp:
     """Builds the scene and the panels on ``server`` and keeps them in step with one state."""
 
-    def __init__(self, server: viser.ViserServer, design: Design):
+    def __init__(self, server: viser.ViserServer, design: Design, key: str | None = None):
+        """``key``: the access key a page must show to edit (``app.ui.access``); None: every
+        page edits."""
         self.server = server
         self.gui = server.gui
         self.catalogue = load_catalogue()
         self.lock = threading.RLock()
         self._state = PrototypeState(design=design)
+        self.history = History()  # undo and redo, one for the server (every page)
         self._paper_cache: tuple[Design, dict[str, Evaluation]] | None = None
         self.last_update_ms = 0.0
         self.pages: dict[int, PageView] = {}  # client id -> its view
         self._theme(self.gui, "large")
         self.scene = Scene(server)
         self.gui.add_markdown("**ExoProto** · Bilancia & Berselli (2021) exoskeleton, right arm")
+        self.undo = UndoPanel(self, self.history)
         self.live = LiveReadouts(self)
         self.hand = HandGizmo(self)
         h_demo = self.gui.add_folder(None)  # filled once the tabs exist (it plays movements)
-        self._blocks: list[Panel] = [self.live, self.hand]  # above the tabs
+        self._blocks: list[Panel] = [self.undo, self.live, self.hand]  # above the tabs
         self.panels: list[Panel] = []
         self.h_tabs = self.gui.add_tab_group()
         for title, icon, makers in TABS:
             with self.h_tabs.add_tab(title, icon=icon):
                 self.panels.extend(make(self) for make in makers)
-        self.demo = DemoPanel(self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS)
+        self.demo = DemoPanel(
+            self, self.player, h_demo, self._demo_toggled, TECHNICAL_CSS, self.workspace.relief
+        )
         self._blocks.append(self.demo)
+        self.access = Access(
+            key, self.lock, lambda page, on: page.part(DemoView).show(on), hide=[GIZMO_NAME]
+        )
+        self.access.guard_server(server)
         self.server.on_client_connect(self._client_connected)
         self.server.on_client_disconnect(self._client_gone)
         with self.lock:
@@ -252,6 +266,7 @@ class PrototypeApp:
         with self.lock:
             old = self._state
             new = change(old)
+            self.history.note(old, new)
             self._state = new
             if _geometry_key(new) != _geometry_key(old):  # meshes follow the lengths
                 assert new.height_m is not None  # set by PrototypeState.__post_init__
@@ -338,6 +353,9 @@ class PrototypeApp:
         (``page_view``: in portrait the arm moves left of the panel; a page whose demo was
         ticked by ``?demo=1`` before its view started gets the demo's camera)."""
         view = self.open_page(client.gui, client.scene, client.camera, key=client.client_id)
+        with self.lock:
+            # on a keyed server: a follower until it shows the key (its demo switch is its own)
+            self.access.open(client, view, own=[view.part(DemoView).h_switch])
 
         first = [True]  # the first report: the 3D view has just started
 
@@ -359,6 +377,7 @@ class PrototypeApp:
     def _client_gone(self, client: viser.ClientHandle) -> None:
         with self.lock:
             view = self.pages.pop(client.client_id, None)
+            self.access.close(client.client_id)
             if view is not None:
                 view.close()
 
@@ -369,17 +388,26 @@ def _geometry_key(s: PrototypeState) -> tuple:
 
 
 def serve(
-    design: Design, host: str = "127.0.0.1", port: int = 8080, block: bool = True
+    design: Design,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    block: bool = True,
+    key: str | None = None,
 ) -> tuple[viser.ViserServer, PrototypeApp]:
-    """Start the prototype; prints the URL. With ``block``, runs until Ctrl-C, then closes."""
+    """Start the prototype; prints the URL. With ``block``, runs until Ctrl-C, then closes.
+    ``key``: the presenter's access key; a host other than loopback always has one (a new one
+    when None, printed with the presenter's URL)."""
     t0 = time.perf_counter()
+    if key is None and needs_key(host):
+        key = new_key()
     server = viser.ViserServer(host=host, port=port, label="ExoProto", verbose=False)
-    app = PrototypeApp(server, design)
+    app = PrototypeApp(server, design, key)
     shown = "127.0.0.1" if host in ("0.0.0.0", "127.0.0.1", "localhost") else host
-    print(
-        f"ExoProto ready in {time.perf_counter() - t0:.1f} s: http://{shown}:{server.get_port()}",
-        flush=True,
-    )
+    url = f"http://{shown}:{server.get_port()}"
+    print(f"ExoProto ready in {time.perf_counter() - t0:.1f} s: {url}", flush=True)
+    if key is not None:
+        print(f"presenter (can edit): {presenter_url(url, key)}", flush=True)
+        print(f"followers (view only): {url}", flush=True)
     if not block:
         return server, app
     try:

@@ -14,20 +14,31 @@ ones of its own of the same names). ``?demo=1`` is
 read by the page itself: a tiny script in an HTML element (an image's error handler, since
 viser inserts HTML without running ``<script>``) ticks that page's switch once when the page
 opens.
+
+Below the movements, one sentence on overhead work (the shoulder's relief over the task library's
+overhead tasks, app.wearer.tasks, springs alone) with a picture of the poses where the device
+gets in the way (the shoulder relief map, app/ui/panels/relief.py, worked out in the background):
+the sentence is shared by the pages and made once per design.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+import threading
 from collections.abc import Callable
 
 import numpy as np
 import viser
 
+from app.core.errors import ExoProtoError
 from app.design.design import Design
+from app.design.kinematics import forward, theta_rad
 from app.io.report_wearer import ELASTIC_SAMPLES
 from app.ui.handles import set_value
 from app.ui.panels.body import PRESET_BY_LABEL, apply_preset, preset_label
 from app.ui.panels.movements import Player
+from app.ui.panels.relief import ReliefMaps
 from app.ui.readouts.common import SCROLLBAR_PX
 from app.ui.readouts.demo import (
     WearerFigures,
@@ -37,10 +48,13 @@ from app.ui.readouts.demo import (
     movement_words,
     movements_title,
 )
-from app.ui.state import AppContext, Guard, Page, Update
-from app.wearer import Poses, anatomy, cuffs, wearer_report
+from app.ui.readouts.relief import hinder_picture, hinder_where, overhead_sentence
+from app.ui.state import AppContext, Guard, Page, PrototypeState, Update
+from app.wearer import Poses, anatomy, cuffs, tasks, wearer_report
 
 SWITCH_LABEL = "Demo mode"
+Overhead = tuple[float | None, dict[int, float | None]]  # overhead_relief_pct's (mean, heights)
+OVERHEAD_TASKS = ("overhead_90", "overhead_120", "overhead_150")  # app.wearer.tasks, equal time
 # the figures keep clear of the panel's scrollbar (drawn over the panel's right edge)
 DEMO_LAYOUT_CSS = (
     f'<style>[data-testid="demo-figures"]{{padding-right:{SCROLLBAR_PX}px;'
@@ -75,6 +89,7 @@ class DemoPanel:
         box: viser.GuiFolderHandle,
         on_toggle: Callable[[Page, bool], None],
         hide_css: str,
+        relief: ReliefMaps | None = None,
     ):
         self.ctx = ctx
         self.player = player
@@ -82,10 +97,22 @@ class DemoPanel:
         self.hide_css = hide_css
         self._on_toggle = on_toggle
         self._movement_cache: tuple[tuple, WearerFigures] | None = None
+        self._pose_cache: tuple[tuple, WearerFigures] | None = None
+        self._last: tuple[tuple, WearerFigures] | None = None  # the figures computed last
+        self._wanted = threading.Event()  # the worker is asked for the state shown
+        self._worker: threading.Thread | None = None
+        self._muscle_loader: threading.Thread | None = None
+        self._closed = False
+        self._html_memo: tuple[object, WearerFigures, str] | None = None
         self._lines: dict[str, str] = {}  # movement -> its line (from the design it first met)
         self.cuff_set = cuffs.Cuffs()  # the Wearer tab's cuffs (its defaults)
         self.views: list[DemoView] = []
         player.on_movements_changed(self._movements_changed)
+        self.relief = relief
+        self._overhead: tuple[tuple, str] | None = None  # (design, cuffs, map known?) -> text
+        self._overhead_pct_cache: tuple[tuple, tuple[bool, Overhead | None]] | None = None
+        if relief is not None:
+            relief.on_ready(self._relief_ready)
 
     def attach(self, page: Page) -> DemoView:
         view = DemoView(self, page)
@@ -102,19 +129,148 @@ class DemoPanel:
     def update(self, u: Update) -> None:
         pass  # each page's DemoView draws its own figures
 
-    def figures(self) -> WearerFigures:
-        """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs): over the
-        movement being played (cached per design and movement: the mean relief, the highest
-        cuff pressure), else at the pose shown."""
-        d = self.ctx.state.design
+    def _key(self, s: PrototypeState) -> tuple:
+        """What the figures depend on: the movement being played, else the pose shown (and
+        whether the muscle model is loaded yet)."""
+        ready = muscles_ready()
         if self.player.playing:
-            name = self.player.name
-            key = (d, name, self.player.duration_s, self.player.profile)
+            return ("movement", s.design, self.player.name, self.player.duration_s,
+                    self.player.profile, ready)  # fmt: skip
+        return ("pose", s.design, tuple(s.dtheta_deg), ready)
+
+    def figures(self) -> WearerFigures:
+        """The wearer's numbers demo mode shows (app.wearer, the Wearer tab's cuffs), computed
+        now: over the movement being played (cached per design and movement: the mean relief,
+        the highest cuff pressure), else at the pose shown (cached per design and pose: every
+        page in demo mode draws the same figures)."""
+        s = self.ctx.state
+        key = self._key(s)
+        if key[0] == "movement":
             if self._movement_cache is None or self._movement_cache[0] != key:
-                figs = wearer_figures(d, self.player.movement.dtheta_rad, self.cuff_set, name)
+                name = self.player.name
+                figs = wearer_figures(
+                    s.design, self.player.movement.dtheta_rad, self.cuff_set, name, key[-1]
+                )
                 self._movement_cache = (key, figs)
-            return self._movement_cache[1]
-        return wearer_figures(d, np.radians(self.ctx.state.dtheta_deg)[None], self.cuff_set)
+                if figs_need_model(figs):
+                    self._load_muscles()
+            figs = self._movement_cache[1]
+        else:
+            if self._pose_cache is None or self._pose_cache[0] != key:
+                x = np.radians(s.dtheta_deg)[None]
+                self._pose_cache = (key, wearer_figures(s.design, x, self.cuff_set, None, key[-1]))
+            if figs_need_model(self._pose_cache[1]):
+                self._load_muscles()
+            figs = self._pose_cache[1]
+        self._last = (key, figs)
+        return figs
+
+    def latest(self) -> WearerFigures:
+        """The figures of the state shown if they are computed, else the last ones computed
+        while a worker computes the new ones (at a pose they take about as long as a slider
+        event's whole work ten times over: on the update path they would hold every change, on
+        every page, back), then redraws every page in demo mode."""
+        if self._last is None:
+            return self.figures()
+        if self._last[0] != self._key(self.ctx.state):
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._work, daemon=True, name="exo-demo")
+                self._worker.start()
+            self._wanted.set()
+        return self._last[1]
+
+    def _load_muscles(self) -> None:
+        """Load the muscle model once, off the update path (a few seconds), then ask the
+        worker for figures with the muscles in."""
+        if self._muscle_loader is not None:
+            return
+
+        def load() -> None:
+            from app.wearer.muscles import model
+
+            try:
+                model.load()
+            except ExoProtoError:
+                return  # the figure stays out; the Wearer tab says why
+            self._wanted.set()
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._work, daemon=True, name="exo-demo")
+                self._worker.start()
+
+        self._muscle_loader = threading.Thread(target=load, daemon=True, name="exo-muscles")
+        self._muscle_loader.start()
+
+    def figures_html(self, ev, wearer: WearerFigures) -> str:
+        """``demo_figures`` of ``ev`` and ``wearer``, made once for every page it is drawn on
+        (the pages of one update get the same evaluation object; the memo holds it, so its id
+        is not reused)."""
+        memo = self._html_memo
+        if memo is None or memo[0] is not ev or memo[1] is not wearer:
+            memo = (ev, wearer, demo_figures(ev, self.ctx.catalogue, wearer))
+            self._html_memo = memo
+        return memo[2]
+
+    def _work(self) -> None:
+        while True:
+            self._wanted.wait()
+            self._wanted.clear()
+            if self._closed:
+                return
+            try:
+                self.figures()
+            except ExoProtoError:
+                continue  # the pose's readouts say what is wrong; the figures stay
+            with self.ctx.lock:
+                shown = [view for view in self.views if view.on]
+                ev = self.ctx.state.evaluation() if shown else None
+                for view in shown:
+                    view.draw(ev, self.latest())
+
+    def _relief_ready(self) -> None:
+        for view in self.views:
+            if view.on:
+                view.draw_overhead()
+
+    def _overhead_pct(self, d: Design) -> tuple[bool, Overhead | None]:
+        """(reached, (overall %, {height: %}) or None) of overhead_relief_pct, once per design
+        and cuffs; not reached: the design's ranges miss an overhead posture."""
+        key = (d, repr(self.cuff_set))
+        if self._overhead_pct_cache is None or self._overhead_pct_cache[0] != key:
+            try:
+                found: tuple[bool, Overhead | None] = (True, overhead_relief_pct(d, self.cuff_set))
+            except ExoProtoError:
+                found = (False, None)
+            self._overhead_pct_cache = (key, found)
+        return self._overhead_pct_cache[1]
+
+    def overhead_html(self) -> str:
+        """The sentence on overhead work for the current design (cached per design and
+        whether its relief map is known yet; the map's job is started here); "" without a map
+        source or when the design cannot reach the overhead postures."""
+        if self.relief is None:
+            return ""
+        d = self.ctx.state.design
+        m = self.relief.current()
+        key = (d, repr(self.cuff_set), m is not None)
+        if self._overhead is None or self._overhead[0] != key:
+            reached, found = self._overhead_pct(d)
+            if not reached or found is None:
+                text = ""
+            elif m is None:
+                text = overhead_sentence(found[0], found[1], None)
+            else:
+                hinders = m.classes == "hinders"
+                s_m = forward(d, theta_rad(d, np.zeros((1, 6)))).S[0]
+                picture = hinder_picture(m.Q_m, hinders, s_m)
+                a = anatomy.angles(d, m.dtheta_rad)
+                where = hinder_where(a.humeral_elevation_deg, a.elbow_flexion_deg, hinders)
+                text = overhead_sentence(
+                    found[0], found[1], picture, int(hinders.sum()), len(m), where
+                )
+            self._overhead = (key, text)
+        if m is None:
+            self.relief.request()
+        return self._overhead[1]
 
     def line(self, name: str) -> str:
         """The line under movement ``name``'s button (``describe``), computed once per movement
@@ -125,7 +281,8 @@ class DemoPanel:
         return self._lines[name]
 
     def close(self) -> None:
-        pass
+        self._closed = True
+        self._wanted.set()
 
 
 class DemoView:
@@ -160,6 +317,8 @@ class DemoView:
             self._buttons: dict[str, viser.GuiButtonHandle] = {}
             self._lines: dict[str, viser.GuiHtmlHandle] = {}
             self.h_buttons = gui.add_folder("Movements", expand_by_default=True, visible=False)
+            # below the movements: the controls above stay within a small window unscrolled
+            self.h_overhead = gui.add_html("", visible=False)
         self.add_buttons()
 
     @property
@@ -194,10 +353,10 @@ class DemoView:
             with self._guard:
                 set_value(self.h_switch, on)
         self.panel.toggled(self.page, on)
-        for h in (self.h_figures, self.h_preset, self.h_moves, self.h_buttons):
+        for h in (self.h_figures, self.h_overhead, self.h_preset, self.h_moves, self.h_buttons):
             h.visible = on
-        if on:
-            self._draw(self.panel.ctx.state.evaluation())
+        if on:  # the figures of the state shown, at once
+            self.draw(self.panel.ctx.state.evaluation(), self.panel.figures())
 
     def ready(self, marker_html: str) -> None:
         """Add ``marker_html`` (the page's ready signal) to the page's own address hook, once
@@ -213,13 +372,21 @@ class DemoView:
             with self._guard:
                 set_value(self.h_preset, preset_label(u.new))
         if self.on:
-            self._draw(u.evaluation)
+            self.draw(u.evaluation, self.panel.latest())
 
-    def _draw(self, ev) -> None:
+    def draw(self, ev, wearer: WearerFigures) -> None:
+        """Draw the figures of ``ev`` and the wearer's figures ``wearer`` (under the lock)."""
         # the style sheet that hides the technical blocks rides with the figures: both are
         # this page's alone, and shown only while its demo is on
-        figures = demo_figures(ev, self.panel.ctx.catalogue, self.panel.figures())
+        figures = self.panel.figures_html(ev, wearer)
         self.h_figures.content = self.panel.hide_css + DEMO_LAYOUT_CSS + figures
+        self.draw_overhead()
+
+    def draw_overhead(self) -> None:
+        """The sentence on overhead work (sent only when it changes: the picture is large)."""
+        text = self.panel.overhead_html()
+        if self.h_overhead.content != text:
+            self.h_overhead.content = text
 
     def close(self) -> None:
         if self in self.panel.views:
@@ -230,8 +397,30 @@ def _pct(value: float) -> float | None:
     return None if value != value else float(value)  # NaN: no effort is needed
 
 
+def muscles_ready() -> bool:
+    """Whether the muscle model is installed and loaded in this process."""
+    from app.wearer.muscles import model
+
+    return _installed() and model.loaded()
+
+
+@functools.cache
+def _installed() -> bool:
+    from app.wearer.muscles import model
+
+    return model.available()
+
+
+def figs_need_model(figs: WearerFigures) -> bool:
+    return figs.muscles_note == "working"
+
+
 def wearer_figures(
-    design: Design, dtheta_rad: np.ndarray, cuff_set: cuffs.Cuffs, movement: str | None = None
+    design: Design,
+    dtheta_rad: np.ndarray,
+    cuff_set: cuffs.Cuffs,
+    movement: str | None = None,
+    with_muscles: bool = False,
 ) -> WearerFigures:
     """Demo mode's numbers at poses ``dtheta_rad`` (N, 6) rad, the Wearer tab's reading
     (``wearer_report``: the device at rest against the arm through the elastic cuffs): the
@@ -241,11 +430,60 @@ def wearer_figures(
     x = np.asarray(dtheta_rad)
     if len(x) > ELASTIC_SAMPLES:
         x = x[np.linspace(0, len(x) - 1, ELASTIC_SAMPLES).round().astype(int)]
-    doc = wearer_report(design, Poses(design, x), cuff_set=cuff_set)
+    poses = Poses(design, x)
+    doc = wearer_report(design, poses, cuff_set=cuff_set)
     relief = {p: doc["relief"][f"{p}_springs_only"]["mean_pct"] for p in ("shoulder", "elbow")}
     kpa = {c: float(max(doc["cuffs"][c]["pressure_kpa"])) for c in ("upper_arm", "forearm")}
     cuff = max(kpa, key=lambda c: kpa[c])
-    return WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
+    figs = WearerFigures(relief["shoulder"], relief["elbow"], kpa[cuff], cuff, movement)
+    if not _installed():
+        return figs
+    if not with_muscles:
+        return dataclasses.replace(figs, muscles_note="working")
+    return dataclasses.replace(figs, muscles_pct=shoulder_muscles_less_pct(design, poses, cuff_set))
+
+
+def shoulder_muscles_less_pct(design: Design, poses: Poses, cuff_set: cuffs.Cuffs) -> float | None:
+    """How much less the shoulder muscles (deltoid and rotator cuff: the Wearer tab's chart,
+    app.ui.readouts.muscles.SHOULDER) work with the springs alone than with no device, over
+    ``poses`` (the relief of the mean activation weighted by force at full activation), %;
+    None: outside the model's range, no work needed alone, or a pose the muscles cannot hold."""
+    from app.ui.readouts.muscles import SHOULDER
+    from app.wearer.muscles import MUSCLES, muscles
+
+    try:
+        res = muscles(design, poses, cuff_set)  # the equilibria wearer_report kept
+    except ExoProtoError:
+        return None
+    cols = [j for j, (_, g) in enumerate(MUSCLES) if g in SHOULDER]
+    f = res.force[:, cols]
+    cases = ("unassisted", "springs_only")
+    share = {c: (res.activation[c][:, cols] * f).sum(1) / f.sum(1) for c in cases}
+    alone, springs = float(np.mean(share["unassisted"])), float(np.mean(share["springs_only"]))
+    if not (np.isfinite(alone) and np.isfinite(springs)) or alone < 0.005:
+        return None
+    return 100.0 * (1.0 - springs / alone)
+
+
+def overhead_relief_pct(
+    design: Design, cuff_set: cuffs.Cuffs
+) -> tuple[float | None, dict[int, float | None]]:
+    """The shoulder's relief with the springs alone over the task library's overhead tasks
+    (OVERHEAD_TASKS, equal time shares) at the equilibrium (``wearer_report``): (the relief of
+    the mean effort over the three, {arm elevation, deg: that posture's own relief}), %; None:
+    no effort is needed. The heights are given too, since one mean can hide a height where the
+    device adds to the effort."""
+    postures = [p for name in OVERHEAD_TASKS for p in tasks.TASKS[name].postures]
+    postures = [dataclasses.replace(p, share=1.0 / len(postures)) for p in postures]
+    doc = wearer_report(design, Poses(design, tasks.posture_increments(design, postures)),
+                        cuff_set=cuff_set)  # fmt: skip
+    alone = np.asarray(doc["shoulder_moment_nmm"]["unassisted"], dtype=float)
+    springs = np.asarray(doc["shoulder_moment_nmm"]["springs_only"], dtype=float)
+    rel = lambda a, s: None if a <= 0 else float(100.0 * (1.0 - s / a))  # noqa: E731
+    heights = {
+        round(p.elevation_deg): rel(a, s) for p, a, s in zip(postures, alone, springs, strict=True)
+    }
+    return rel(alone.mean(), springs.mean()), heights
 
 
 def describe(design: Design, dtheta_rad: np.ndarray) -> str:
