@@ -108,11 +108,12 @@ def _move_r4(proto, page: Page, value: float) -> list[dict]:
 
 
 # What an R4 change must show: the live readouts above and below the tabs (the summary
-# sentence, the torque and spring tables, the status with its revision) and the Wearer tab's
-# relief table: viser 1.1.1 does not tell the server which tab a page has open, so that tab
-# follows the pose even while hidden. Nothing else: no other tab's HTML.
-R4_CHANGE_HTML = {"summary", "torques", "springs", "status", "wearer"}
-# Those five, and R4's slider value sent back to every page twice (app/ui/panels/pose.py,
+# sentence, the torque and spring tables, the status with its revision), the link that carries
+# the pose (Files: panels/share.py), and the Wearer tab's relief table and muscles: viser 1.1.1
+# does not tell the server which tab a page has open, so those follow the pose even while
+# hidden. Nothing else: no other tab's HTML.
+R4_CHANGE_HTML = {"summary", "torques", "springs", "status", "link-box", "wearer", "wearer-muscles"}
+# Those, and R4's slider value sent back to every page twice (app/ui/panels/pose.py,
 # ``_resend``: the value one bit off, then the value, so that the sender gets it too).
 MAX_GUI_UPDATES = len(R4_CHANGE_HTML) + 2
 
