@@ -143,8 +143,13 @@ def wait_canvas_drawn(page: Page, timeout_s: float = 60.0) -> None:
 
 
 def wait_demo(page: Page, timeout_s: float = 30.0) -> None:
-    """Wait until the page shows demo mode (``?demo=1`` ticks the switch after loading)."""
+    """Wait until the page shows demo mode (``?demo=1`` ticks the switch after loading) with
+    its muscles' figure, where the model is installed (it loads in the background)."""
     page.wait_for_selector('[data-testid="demo-figures"]', state="visible", timeout=timeout_s * 1e3)
+    page.wait_for_function(
+        '() => !document.querySelector(\'[data-testid="demo-muscles"][data-pct=""]\')',
+        timeout=timeout_s * 1e3,
+    )
 
 
 def wait_relief(app, page: Page, selector: str, timeout_s: float = 60.0) -> None:

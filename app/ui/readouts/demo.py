@@ -141,24 +141,22 @@ def relief_figure(part: str, relief_pct: float | None, where: str) -> str:
 
 
 def muscles_figure(figures: WearerFigures) -> str:
-    """The shoulder question's second figure: the shoulder muscles' work with the springs
+    """The shoulder question's second figure, in the effort note (a line of its own would
+    push the movements off a 1024x600 screen): the shoulder muscles' work with the springs
     against without, from a muscle model (``data-testid="demo-muscles"``, ``data-pct``)."""
     if figures.muscles_pct is None:
         if figures.muscles_note != "working":
             return ""
-        body = "the shoulder muscles: working out…"
+        body = "the shoulder muscles' share: working out…"
         shown = ""
     else:
         pct = figures.muscles_pct
         shown = f"{abs(pct):.0f}%"
         body = (
-            f"the shoulder muscles work <b>{shown}</b> {'more' if pct < 0 else 'less'} "
-            "(a muscle model, not a measurement)"
+            f"a muscle model (not a measurement) has the shoulder muscles work <b>{shown}</b> "
+            f"{'more' if pct < 0 else 'less'}"
         )
-    return (
-        f'<div data-testid="demo-muscles" data-pct="{shown}" style="font-size:0.8em;'
-        f'line-height:1.15;margin:0 0 2px 0">{body}</div>'
-    )
+    return f'; <span data-testid="demo-muscles" data-pct="{shown}">{body}</span>'
 
 
 def comfort_figure(cuff_kpa: float, cuff: str, where: str) -> str:
@@ -209,13 +207,12 @@ def demo_figures(ev: Evaluation, catalogue: Catalogue, figures: WearerFigures, r
     return (
         f'<div data-testid="demo-figures">'
         f"{relief_figure('shoulder', figures.shoulder_pct, where)}"
-        f"{muscles_figure(figures)}"
         f"{relief_figure('elbow', figures.elbow_pct, where)}"
         f"{comfort_figure(figures.cuff_kpa, figures.cuff, where)}"
         f'<div data-testid="demo-verdict" data-level="{level}" style="font-size:0.8em;'
         f'line-height:1.15;margin:2px 0;color:{LEVEL_COLOURS[level]}">{html.escape(words)}</div>'
         '<div class="exo-note" style="font-size:0.68em;opacity:0.75;line-height:1.15;'
         'margin-top:1px">Effort: what your muscles do to hold the arm still, with the springs '
-        "alone (motors off). Cuffs: with the motors on, holding the whole arm; coloured so in "
-        "the scene.</div></div>"
+        f"alone (motors off){muscles_figure(figures)}. Cuffs: with the motors on, holding the "
+        "whole arm.</div></div>"
     )
