@@ -29,19 +29,18 @@ import time
 
 import numpy as np
 
-from app.core.units import NMM_PER_NM
 from app.design.design import Design
+from app.io.report import PAPER_MAXIMA_NMM, evaluate_movements, paper_figures
 from app.io.tasks import library
 from app.model.evaluate import evaluate
 from app.studies import wearer_bound
-from app.studies.movements import paper_movements
 from app.studies.wearer_design import optimise_for_wearer
 from app.studies.wearer_objectives import wearer_objectives
 from app.studies.workspace import sample_wearable_increments
 from app.wearer.cuffs import Cuffs
 from app.wearer.tasks import posture_increments
 
-PAPER_NMM = {"M1b": 651.6, "M2": 4527.7, "M3": 1962.3, "M4b": 433.9, "M5b": 134.5}
+PAPER_RTOL = 0.01  # the paper rounds its figures; agreement within 1% of each (tests/test_model)
 SHARE_OF_BOUND = 0.80
 MEAN_RELIEF = 20.0
 MAX_WORSE = 0.15
@@ -195,12 +194,13 @@ def main() -> None:
         )
 
     print("\n3. The paper's figures, the paper's design, max over Mov 1-3 (N*mm)")
-    mv = np.concatenate([m.dtheta_rad for m in paper_movements().values()])
-    bal = np.abs(evaluate(paper, mv).balanced).max(axis=0) * NMM_PER_NM
-    got = {"M1b": bal[1], "M2": bal[2], "M3": bal[3], "M4b": bal[4], "M5b": bal[5]}
-    for k, v in PAPER_NMM.items():
-        ok = abs(got[k] - v) <= 0.05
-        print(f"  {k}: {got[k]:.1f} (paper {v}) {'reproduced' if ok else 'NOT reproduced'}")
+    got = paper_figures(evaluate_movements(paper))  # the report's route (Sect. 4.3's five)
+    for k, v in PAPER_MAXIMA_NMM.items():
+        ok = abs(got[k] - v) <= PAPER_RTOL * v
+        print(
+            f"  {k}: {got[k]:.1f} (the paper prints {v:g}; within {PAPER_RTOL:.0%}) "
+            f"{'reproduced' if ok else 'NOT reproduced'}"
+        )
     out["paper_figures_nmm"] = {k: round(float(v), 2) for k, v in got.items()}
     print(f"\ntotal {time.perf_counter() - t_start:.0f} s")
     if args.json:
