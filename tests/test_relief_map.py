@@ -70,7 +70,7 @@ def test_classes_against_the_thresholds():
     want = ["helps", "helps", "same", "same", "same", "hinders", "hinders", "same"]
     assert rm.classify(relief).tolist() == want
     np.testing.assert_array_equal(
-        relief_rgb(np.array(want))[[0, 2, 5]], [[47, 158, 68], [173, 181, 189], [224, 49, 49]]
+        relief_rgb(np.array(want))[[0, 2, 5]], [[25, 113, 194], [173, 181, 189], [232, 89, 12]]
     )
 
 

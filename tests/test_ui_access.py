@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import asyncio
 import base64
+import concurrent.futures
 import os
 import re
 import subprocess
@@ -154,11 +155,18 @@ async def _pages(app: PrototypeApp) -> None:
             task.cancel()
 
 
+def _run(coro):
+    """``asyncio.run(coro)`` in a thread of its own: the browser tests' session (playwright)
+    keeps an event loop running in the main thread, and asyncio.run refuses to nest."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coro).result(timeout=300)
+
+
 def test_a_followers_changes_are_refused_and_it_follows_the_presenter():
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = PrototypeApp(server, Design.paper(), key=KEY)
     try:
-        asyncio.run(_pages(app))
+        _run(_pages(app))
     finally:
         app.close()
 
@@ -178,7 +186,7 @@ def test_without_a_key_every_page_edits_and_has_no_marker():
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = PrototypeApp(server, Design.paper())
     try:
-        assert asyncio.run(_one_page(app)) == []  # no access element at all
+        assert _run(_one_page(app)) == []  # no access element at all
         assert app.access.pages == {} and app.access.refused == 0
     finally:
         app.close()
