@@ -189,3 +189,30 @@ def test_a_tampered_or_malformed_link_leaves_a_note_and_changes_nothing(
         exo.page.close()
         if other is not None:
             other.page.close()
+
+
+def test_the_report_button_downloads_the_one_page_report_of_the_design_shown(browser, proto):
+    """Issue 28's `report` testid: the Files tab's report button, found by it, downloads the
+    HTML report of the design and pose in use; its torque table holds the model's figures at
+    R4 (an independent evaluate, rounded as the report rounds them)."""
+    import re
+
+    exo = ExoPage(open_app(browser, _url(proto), 1280, 800, scene=False))
+    try:
+        exo.set_joints(POSE)
+        assert proto.state.dtheta_deg == POSE
+        exo.tab("Files")
+        button = exo.page.locator('[data-testid="report"]')
+        button.wait_for(state="visible", timeout=10_000)
+        with exo.page.expect_download(timeout=60_000) as got:
+            button.click()
+        with open(got.value.path(), encoding="utf-8") as f:
+            text = f.read()
+        assert "<html" in text.lower()
+        want = expected_torques_nmm(proto.state.design, POSE)
+        cells = re.sub(r"<[^>]+>", " ", text)
+        row = re.search(r"R4\s+shoulder, flexion\s+(.*?)R5", cells, re.S).group(1)
+        for kind in ("holding", "spring", "balanced"):  # N*mm, to 0.1 as the report prints
+            assert f"{want[f'{kind}-R4']:.1f}" in row, (kind, want, row)
+    finally:
+        exo.page.close()

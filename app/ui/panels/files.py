@@ -15,6 +15,8 @@ from app.export.urdf import write_urdf_folder
 from app.ui.readouts.common import error_html
 from app.ui.state import AppContext, Update
 
+REPORT_LABEL = "Download report (HTML)"  # tagged data-testid="report" (app/ui/panels/share.py)
+
 
 def send(event: viser.GuiEvent, filename: str, content: bytes) -> None:
     """Send a file to the browser that clicked (nothing for an event without a client)."""
@@ -34,7 +36,7 @@ class FilesPanel:
         up.on_upload(self._upload_cb)
         b = gui.add_button("Download URDF folder (zip)", icon=viser.Icon.DOWNLOAD)
         b.on_click(lambda e: send(e, "exoproto-urdf.zip", self.urdf_zip()))
-        b = gui.add_button("Download report (HTML)", icon=viser.Icon.DOWNLOAD)
+        b = gui.add_button(REPORT_LABEL, icon=viser.Icon.DOWNLOAD)  # data-testid "report"
         b.on_click(lambda e: send(e, "exoproto-report.html", self.report_html()))
         self.h_msg = gui.add_html(error_html(None, "files-error"))
 

@@ -24,6 +24,7 @@ import viser
 from app.io.link import PARAM, LinkError, decode, encode
 from app.ui.handles import set_value
 from app.ui.history import History
+from app.ui.panels.files import REPORT_LABEL
 from app.ui.readouts.common import error_html
 from app.ui.state import AppContext, Guard, Page, Update
 
@@ -35,11 +36,11 @@ OPEN_LABEL = "Open a link"
 KEYS_HOOK_HTML = (
     '<img alt="" style="display:none" src="data:image/gif;base64,AA==" onerror="'
     "(function(){if(window.__exoKeys)return;window.__exoKeys=1;"
-    f"var L={{undo:'{UNDO_LABEL}',redo:'{REDO_LABEL}'}};"
+    f"var L={{undo:'{UNDO_LABEL}',redo:'{REDO_LABEL}',report:'{REPORT_LABEL}'}};"
     "function b(id){var e=document.querySelector('[data-testid='+id+']');if(e)return e;"
     "e=[].slice.call(document.querySelectorAll('button')).find(function(x){"
     "return x.textContent.trim()===L[id];});if(e)e.setAttribute('data-testid',id);return e;}"
-    "function tag(){b('undo');b('redo');}tag();setInterval(tag,250);"
+    "function tag(){b('undo');b('redo');b('report');}tag();setInterval(tag,250);"
     "document.addEventListener('keydown',function(e){"
     "if(!(e.ctrlKey||e.metaKey)||e.altKey)return;var k=(e.key||'').toLowerCase();"
     "var id=k==='z'?(e.shiftKey?'redo':'undo'):(k==='y'&&!e.shiftKey?'redo':null);"
