@@ -101,3 +101,20 @@ def test_without_the_package_one_line_says_how_to_install():
     res = subprocess.run([sys.executable, "-c", probe.replace("'--muscles', ", "")],
                          capture_output=True, text=True, timeout=300)  # fmt: skip
     assert res.returncode == 0, res.stderr
+
+
+def test_a_model_that_will_not_load_is_one_line():
+    """Issue 26, item 7: the model file there but not compiling (here its composer made to
+    fail) is one clear line naming the model, not a traceback."""
+    probe = (
+        "import sys\nimport myo_sim.build.compose as c\n"
+        "def broken(name): raise ValueError('XML parse error at line 3')\n"
+        "c.build_spec = broken\nfrom app.cli.main import main\n"
+        "sys.exit(main(['wearer', '--muscles', '--dtheta', '0', '0', '0', '0', '0', '0']))"
+    )
+    res = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         timeout=300)  # fmt: skip
+    assert res.returncode == 2, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert "myoarm_r" in lines[0] and "will not load" in lines[0] and "XML parse" in lines[0]
