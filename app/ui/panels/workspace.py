@@ -164,18 +164,7 @@ class WorkspaceView:
         colors = ramp_colors(values, lo, hi)
         colors[~ok] = (150, 150, 150)
         pts = ctx.scene.to_world(sample.Q).astype(np.float32)
-        if self.cloud is None:
-            self.cloud = self.page.scene.add_point_cloud(
-                "/workspace",
-                points=pts,
-                colors=colors,
-                point_size=POINT_SIZE_M,
-                point_shape="circle",
-            )
-        else:
-            self.cloud.points = pts
-            self.cloud.colors = colors
-            self.cloud.visible = True
+        self.cloud = self._shown(self.cloud, "/workspace", pts, colors, POINT_SIZE_M)
         self.h_legend.content = workspace_legend(
             name, unit, meaning, len(values), lo, hi, int((~ok).sum()) if bench else None
         )
@@ -198,20 +187,21 @@ class WorkspaceView:
             return
         pts = self.panel.ctx.scene.to_world(m.Q_m).astype(np.float32)
         colors = relief_rgb(m.classes)
-        if self.relief_cloud is None:
-            self.relief_cloud = self.page.scene.add_point_cloud(
-                "/relief_map",
-                points=pts,
-                colors=colors,
-                point_size=RELIEF_POINT_SIZE_M,
-                point_shape="circle",
-            )
-        else:
-            self.relief_cloud.points = pts
-            self.relief_cloud.colors = colors
-            self.relief_cloud.visible = True
+        self.relief_cloud = self._shown(
+            self.relief_cloud, "/relief_map", pts, colors, RELIEF_POINT_SIZE_M
+        )
         self._relief_shown = m.design
         self.h_legend.content = relief_legend(m.counts(), len(m))
+
+    def _shown(self, cloud, name: str, pts: np.ndarray, colors: np.ndarray, size_m: float):
+        """``cloud`` (this page's point cloud ``name``, or None: made now) showing ``pts`` in
+        ``colors``; the handle."""
+        if cloud is None:
+            return self.page.scene.add_point_cloud(
+                name, points=pts, colors=colors, point_size=size_m, point_shape="circle"
+            )
+        cloud.points, cloud.colors, cloud.visible = pts, colors, True
+        return cloud
 
     def close(self) -> None:
         if self in self.panel.views:
