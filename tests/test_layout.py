@@ -1,4 +1,4 @@
-"""The package's layering (README, "How the code is laid out"): every module's imports,
+"""The package's layering (docs/code.md, "The layers"): every module's imports,
 function-level ones included, read from its source; no import cycle, no upward import, no module
 over 500 lines, and ``import app`` / ``report`` stay light."""
 
